@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Disk system of thesis 4.3: 50 kg point mass, k = 1 MN/m, d = 1400 Ns/m" guid="{6142f0dc-6610-e24f-c1e7-a5ecec7d5daa}" description="Flexible rotor finite-element model (Timoshenko beams, rigid disks, linear bearings, gyroscopics, internal damping), modally reduced on the Omega = 0 basis with speed-dependent reduced matrices and integrated exactly over each communication step. Forces are those acting on the rotor; displacements are relative to the housing." version="0.1.0" generationTool="rotorfmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Disk system of thesis 4.3: 50 kg point mass, k = 1 MN/m, d = 1400 Ns/m" guid="{1c31e5ba-85a4-9932-d51b-d1ebf454e77d}" description="Flexible rotor finite-element model (Timoshenko beams, rigid disks, linear bearings, gyroscopics, internal damping), modally reduced on the Omega = 0 basis with speed-dependent reduced matrices and integrated exactly over each communication step. Forces are those acting on the rotor; displacements are relative to the housing." version="0.1.0" generationTool="rotorfmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="rotor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -60,56 +60,68 @@
     <ScalarVariable name="aux.Fy" valueReference="6" description="Force on the rotor along y at the auxiliary bearing (node 1)" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="disk.rz" valueReference="7" description="Displacement along z at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="base.rz" valueReference="7" description="Housing displacement along z (absolute; the outputs are relative to it)" causality="input" variability="continuous">
+      <Real unit="m" displayUnit="um" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="base.ry" valueReference="8" description="Housing displacement along y (absolute; the outputs are relative to it)" causality="input" variability="continuous">
+      <Real unit="m" displayUnit="um" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="base.vz" valueReference="9" description="Housing velocity along z (absolute; the outputs are relative to it)" causality="input" variability="continuous">
+      <Real unit="m/s" displayUnit="mm/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="base.vy" valueReference="10" description="Housing velocity along y (absolute; the outputs are relative to it)" causality="input" variability="continuous">
+      <Real unit="m/s" displayUnit="mm/s" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="disk.rz" valueReference="11" description="Displacement along z at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="um"/>
     </ScalarVariable>
-    <ScalarVariable name="disk.ry" valueReference="8" description="Displacement along y at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="disk.ry" valueReference="12" description="Displacement along y at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="um"/>
     </ScalarVariable>
-    <ScalarVariable name="disk.vz" valueReference="9" description="Velocity along z at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="disk.vz" valueReference="13" description="Velocity along z at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" displayUnit="mm/s"/>
     </ScalarVariable>
-    <ScalarVariable name="disk.vy" valueReference="10" description="Velocity along y at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="disk.vy" valueReference="14" description="Velocity along y at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" displayUnit="mm/s"/>
     </ScalarVariable>
-    <ScalarVariable name="aux.rz" valueReference="11" description="Displacement along z at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="aux.rz" valueReference="15" description="Displacement along z at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="um"/>
     </ScalarVariable>
-    <ScalarVariable name="aux.ry" valueReference="12" description="Displacement along y at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="aux.ry" valueReference="16" description="Displacement along y at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="um"/>
     </ScalarVariable>
-    <ScalarVariable name="aux.vz" valueReference="13" description="Velocity along z at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="aux.vz" valueReference="17" description="Velocity along z at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" displayUnit="mm/s"/>
     </ScalarVariable>
-    <ScalarVariable name="aux.vy" valueReference="14" description="Velocity along y at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="aux.vy" valueReference="18" description="Velocity along y at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" displayUnit="mm/s"/>
     </ScalarVariable>
-    <ScalarVariable name="phi" valueReference="15" description="Rotor angle, the integral of Omega from 0" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="phi" valueReference="19" description="Rotor angle, the integral of Omega from 0" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="8" dependencies=""/>
-      <Unknown index="9" dependencies=""/>
-      <Unknown index="10" dependencies=""/>
-      <Unknown index="11" dependencies=""/>
-      <Unknown index="12" dependencies=""/>
-      <Unknown index="13" dependencies=""/>
-      <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies=""/>
-      <Unknown index="16" dependencies=""/>
+      <Unknown index="12" dependencies="8"/>
+      <Unknown index="13" dependencies="9"/>
+      <Unknown index="14" dependencies="10"/>
+      <Unknown index="15" dependencies="11"/>
+      <Unknown index="16" dependencies="8"/>
+      <Unknown index="17" dependencies="9"/>
+      <Unknown index="18" dependencies="10"/>
+      <Unknown index="19" dependencies="11"/>
+      <Unknown index="20" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="8" dependencies=""/>
-      <Unknown index="9" dependencies=""/>
-      <Unknown index="10" dependencies=""/>
-      <Unknown index="11" dependencies=""/>
-      <Unknown index="12" dependencies=""/>
-      <Unknown index="13" dependencies=""/>
-      <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies=""/>
-      <Unknown index="16" dependencies=""/>
+      <Unknown index="12" dependencies="8"/>
+      <Unknown index="13" dependencies="9"/>
+      <Unknown index="14" dependencies="10"/>
+      <Unknown index="15" dependencies="11"/>
+      <Unknown index="16" dependencies="8"/>
+      <Unknown index="17" dependencies="9"/>
+      <Unknown index="18" dependencies="10"/>
+      <Unknown index="19" dependencies="11"/>
+      <Unknown index="20" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

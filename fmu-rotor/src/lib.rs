@@ -4,17 +4,27 @@
 //! `[model]` table) and puts the description into `resources/`. Ports, named after the stations:
 //! inputs `<station>.Fz`, `<station>.Fy` (force on the rotor) for every station that is not a
 //! pure sensor, `Omega`, and `<disk>.eps`, `<disk>.eps_phase` for every named disk (a step in
-//! `eps` is a mass loss); outputs `<station>.rz`, `.ry`, `.vz`, `.vy` for every station and the
-//! rotor angle `phi`. All outputs are states of the reduced model: no direct feedthrough.
+//! `eps` is a mass loss), and the housing motion `base.rz`, `base.ry` [m], `base.vz`, `base.vy`
+//! [m/s]; outputs `<station>.rz`, `.ry`, `.vz`, `.vy` for every station, relative to the housing,
+//! and the rotor angle `phi`.
+//!
+//! Base motion (2.50)-(2.53): the rotor is integrated in absolute coordinates; the linear bearings
+//! of the description act on the displacement relative to the housing, so the housing motion
+//! enters as the force `K_b u_b + D_b v_b`, and every output is the absolute motion minus the
+//! housing's. The housing velocity is an input of its own rather than a difference of
+//! displacements, so a master that knows it (a shaker, a ship model) passes it exactly.
+//! Housing rotations are not modelled. The outputs of a station depend on the housing inputs
+//! directly (`rz - base.rz`), and ModelStructure says so; everything else is a state.
 //!
 //! Integration: `rotorsim::rotor::reduced::RotorStepper`, exact for inputs held over the step
 //! (and for the unbalance force rotating with the rotor at the held speed). The angular
 //! acceleration in the unbalance force is the speed change of the previous step divided by its
-//! length. Not yet modelled: base motion (SPEC 3), gravity.
+//! length. Not modelled: housing rotations, gravity (apply it as a station force).
 
 use fmi2_export::{Decl, Model, ModelInfo, RealVar, StepError, TableBuilder, Values, VariableTable};
 use rotorsim::rotor::config::{Role, RotorConfig};
 use rotorsim::rotor::reduced::{ReducedRotor, Reduction, RotorStepper};
+use rotorsim::rotor::model::BASE_MOTION;
 use rotorsim::rotor::RotorModel;
 
 struct StationIo {
@@ -41,6 +51,9 @@ pub struct RotorFmu {
     disks: Vec<DiskIo>,
     omega: RealVar,
     phi: RealVar,
+    /// Housing motion inputs in the order of `BASE_MOTION` and their modal forces per unit.
+    base: [RealVar; 4],
+    base_modal: [Vec<f64>; 4],
     /// Speed and length of the previous step (for the angular acceleration); NaN before the first.
     previous_omega: f64,
     previous_step: f64,
@@ -67,11 +80,12 @@ fn describe_role(role: Role) -> &'static str {
 
 impl RotorFmu {
     fn write_outputs(&self, v: &mut Values) {
+        let housing = self.base.map(|b| v[b]);
         for s in &self.stations {
             let (rz, vz) = self.stepper.dof_motion(s.rz_dof);
             let (ry, vy) = self.stepper.dof_motion(s.ry_dof);
-            for (var, value) in s.outputs.iter().zip([rz, ry, vz, vy]) {
-                v[*var] = value;
+            for ((var, value), base) in s.outputs.iter().zip([rz, ry, vz, vy]).zip(housing) {
+                v[*var] = value - base;
             }
         }
         v[self.phi] = self.stepper.angle;
@@ -137,26 +151,40 @@ impl Model for RotorFmu {
             });
             stations.push((s.clone(), force));
         }
+        let base_what = ["Housing displacement along z", "Housing displacement along y", "Housing velocity along z", "Housing velocity along y"];
+        let base_units = [("m", "um"), ("m", "um"), ("m/s", "mm/s"), ("m/s", "mm/s")];
+        let base: [RealVar; 4] = std::array::from_fn(|k| {
+            let (unit, display) = base_units[k];
+            t.real(Decl::input(&format!("base.{}", BASE_MOTION[k]), &format!("{} (absolute; the outputs are relative to it)", base_what[k])).unit(unit).display(display).start(0.0))
+        });
+        let modes = stepper.rotor.modes;
+        let base_modal = model.base_influence.clone().map(|influence| {
+            let mut modal = vec![0.0; modes];
+            for (dof, f) in influence.iter().enumerate().filter(|(_, f)| **f != 0.0) {
+                stepper.add_force(dof, *f, &mut modal);
+            }
+            modal
+        });
         let mut io = Vec::new();
         for (s, force) in stations {
-            let out = |t: &mut TableBuilder, q: &str, unit: &str, display: &str, what: &str| {
+            let out = |t: &mut TableBuilder, q: &str, unit: &str, display: &str, what: &str, housing: &str| {
                 t.real(
                     Decl::output(&format!("{}.{q}", s.name), &format!("{what} at station {} (node {}), relative to the housing", s.name, s.node))
                         .unit(unit)
                         .display(display)
-                        .initially_depends_on::<&str>(&[]),
+                        .feedthrough(&[housing])
+                        .initially_depends_on(&[housing]),
                 )
             };
             let outputs = [
-                out(&mut t, "rz", "m", "um", "Displacement along z"),
-                out(&mut t, "ry", "m", "um", "Displacement along y"),
-                out(&mut t, "vz", "m/s", "mm/s", "Velocity along z"),
-                out(&mut t, "vy", "m/s", "mm/s", "Velocity along y"),
+                out(&mut t, "rz", "m", "um", "Displacement along z", "base.rz"),
+                out(&mut t, "ry", "m", "um", "Displacement along y", "base.ry"),
+                out(&mut t, "vz", "m/s", "mm/s", "Velocity along z", "base.vz"),
+                out(&mut t, "vy", "m/s", "mm/s", "Velocity along y", "base.vy"),
             ];
             io.push(StationIo { rz_dof: s.rz, ry_dof: s.ry, force, outputs });
         }
         let phi = t.real(Decl::output("phi", "Rotor angle, the integral of Omega from 0").unit("rad").initially_depends_on::<&str>(&[]));
-        let modes = stepper.rotor.modes;
         let unbalance = vec![(0.0, 0.0); disks.len()];
         Ok((
             t.build(),
@@ -166,6 +194,8 @@ impl Model for RotorFmu {
                 disks,
                 omega,
                 phi,
+                base,
+                base_modal,
                 previous_omega: f64::NAN,
                 previous_step: f64::NAN,
                 modal_force: vec![0.0; modes],
@@ -198,6 +228,12 @@ impl Model for RotorFmu {
             if let Some((fz, fy)) = s.force {
                 self.stepper.add_force(s.rz_dof, v[fz], &mut self.modal_force);
                 self.stepper.add_force(s.ry_dof, v[fy], &mut self.modal_force);
+            }
+        }
+        for (input, modal) in self.base.iter().zip(&self.base_modal) {
+            let motion = v[*input];
+            if motion != 0.0 {
+                self.modal_force.iter_mut().zip(modal).for_each(|(f, m)| *f += motion * m);
             }
         }
         for (slot, d) in self.unbalance.iter_mut().zip(&self.disks) {
@@ -266,7 +302,7 @@ mod golden {
     #[test]
     fn model_descriptions_equal_the_golden_files() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        for (config, golden) in [("configs/disk.toml", "modelDescription/disk_rotor.xml")] {
+        for (config, golden) in [("configs/disk.toml", "modelDescription/disk_rotor.xml"), ("configs/rig.toml", "modelDescription/rig_rotor.xml")] {
             let description = std::fs::read_to_string(root.join(config)).unwrap();
             let (definition, _) = define::<RotorFmu>(Some(&description)).unwrap();
             let expected = std::fs::read_to_string(root.join(golden)).unwrap();

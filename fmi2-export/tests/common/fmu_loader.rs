@@ -60,7 +60,10 @@ impl FmuInstance {
             let at = xml.find("guid=\"").unwrap() + 6;
             let guid = CString::new(&xml[at..at + 38]).unwrap();
             let dir = description.map(|d| {
-                let dir = std::env::temp_dir().join(format!("fmu-test-{}-{}", std::process::id(), &xml[at + 1..at + 9])).join("resources");
+                // One folder per instance: tests run in parallel threads of one process.
+                static INSTANCES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+                let count = INSTANCES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let dir = std::env::temp_dir().join(format!("fmu-test-{}-{}-{count}", std::process::id(), &xml[at + 1..at + 9])).join("resources");
                 std::fs::create_dir_all(&dir).unwrap();
                 std::fs::write(dir.join("description.toml"), d).unwrap();
                 dir

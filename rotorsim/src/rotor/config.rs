@@ -304,6 +304,9 @@ impl RotorConfig {
             if !valid_name(&s.name) {
                 return Err(format!("stations[{i}].name = \"{}\": use letters, digits and '_', not starting with a digit", s.name));
             }
+            if s.name == "base" {
+                return Err(format!("stations[{i}].name = \"base\": reserved for the housing motion inputs (base.rz, ...)"));
+            }
             if self.stations[..i].iter().any(|o| o.name == s.name) {
                 return Err(format!("stations[{i}].name = \"{}\": defined twice", s.name));
             }

@@ -69,7 +69,16 @@ pub struct RotorModel {
     pub stations: Vec<StationDofs>,
     pub unbalances: Vec<UnbalanceSource>,
     pub total_mass: f64,
+    /// Force on each active DOF per unit motion of the housing (2.50)-(2.53), in the order
+    /// [`BASE_MOTION`]: the bearings act on the rotor's displacement relative to the base, so a
+    /// housing translation `u_b` and velocity `v_b` add `K_b u_b + D_b v_b` to the rotor in
+    /// absolute coordinates. Only bearings are attached to the base.
+    pub base_influence: [Vec<f64>; 4],
 }
+
+/// The housing motions a rotor model responds to, in the order of
+/// [`RotorModel::base_influence`]: translation along z and y [m], velocity along z and y [m/s].
+pub const BASE_MOTION: [&str; 4] = ["rz", "ry", "vz", "vy"];
 
 fn add4(m: &mut Mat<f64>, dofs: [usize; 4], e: &[[f64; 4]; 4], sign: f64, cols: [usize; 4]) {
     for r in 0..4 {
@@ -92,6 +101,7 @@ impl RotorModel {
         let mut circulatory = Mat::<f64>::zeros(n, n);
         let mut node_x = vec![0.0];
         let mut total_mass = 0.0;
+        let mut base_influence: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; n]);
         let mut element = 0;
         for segment in &config.shaft {
             let material = config.materials.iter().find(|m| m.name == segment.material).expect("validated");
@@ -148,9 +158,13 @@ impl RotorModel {
                 for c in 0..2 {
                     stiffness[(rows[r], cols[c])] += k[r][c];
                     damping[(rows[r], cols[c])] += d[r][c];
+                    // F = -k (r - u_b) - d (v - v_b): the base terms, +k u_b + d v_b.
+                    base_influence[c][rows[r]] += k[r][c];
+                    base_influence[2 + c][rows[r]] += d[r][c];
                 }
-                // The magnet's negative stiffness acts at the node itself: F = +k_s r.
+                // The magnet's negative stiffness acts at the node itself: F = +k_s (r - u_b).
                 stiffness[(rows[r], rows[r])] -= bearing.k_s;
+                base_influence[r][rows[r]] -= bearing.k_s;
             }
         }
 
@@ -192,6 +206,7 @@ impl RotorModel {
             stations,
             unbalances,
             total_mass,
+            base_influence: base_influence.map(|b| active.iter().map(|&i| b[i]).collect()),
         };
         Ok(model)
     }
@@ -244,6 +259,7 @@ impl RotorModel {
             stations: Vec::new(),
             unbalances: self.unbalances.clone(),
             total_mass: self.total_mass,
+            base_influence: self.base_influence.clone().map(|b| keep.iter().map(|&i| b[i]).collect()),
         }
     }
 
