@@ -152,3 +152,51 @@ def test_fmu_state_round_trip_reproduces_a_run_up_bit_for_bit():
         fmu.freeInstance()
     finally:
         shutil.rmtree(where, ignore_errors=True)
+
+
+RIG = ROOT / "target" / "fmu" / "rig_rotor.fmu"
+
+
+def test_rig_rotor_fmu_passes_fmpy_validation():
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(RIG)) == []
+
+
+def test_rig_rotor_runs_in_libcosim_as_in_fmpy():
+    """The free rig rotor (configs/rig.toml, 20 modes) spinning at 151 rad/s with an unbalance on
+    the non-driven-end disk and a force at the NDE magnet, in libcosim and in fmpy: the same FMU
+    and inputs must give the same trajectory. libcosim's step sizes come from a nanosecond clock
+    and differ from fmpy's in the last bits; the FMU reuses its step matrices within 1e-12
+    relative, so the runs agree to about that (1e-9 asserted)."""
+    from fmpy import simulate_fmu
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    h_ns, n = 100_000, 1000
+    start = {"Omega": 151.0, "disk4.eps": 5e-5, "disk4.eps_phase": 0.3, "amb_nde.Fz": 50.0}
+    outputs = ["nde.rz", "nde.ry", "amb_de.vz", "s11.ry", "phi"]
+    fmpy_run = simulate_fmu(str(RIG), start_time=0.0, stop_time=n * h_ns * 1e-9, output_interval=h_ns * 1e-9,
+                            start_values=start, output=outputs)
+
+    log_output_level(CosimLogLevel.WARNING)
+    execution = CosimExecution.from_step_size(step_size=h_ns)
+    index = execution.add_local_slave(local_slave=CosimLocalSlave(fmu_path=str(RIG), instance_name="rotor"))
+    refs = {v.name.decode(): v.reference for v in execution.slave_variables(index)}
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer=observer)
+    for name, value in start.items():
+        assert execution.real_initial_value(slave_index=index, variable_reference=refs[name], value=value)
+    got = []
+    for _ in range(n):
+        assert execution.step(step_count=1)
+        got.append(observer.last_real_values(slave_index=index, variable_references=[refs[o] for o in outputs]))
+    got = np.array(got)
+    assert execution.status().current_time == n * h_ns
+    expected = np.column_stack([fmpy_run[o] for o in outputs])[1:]
+    assert np.all(np.isfinite(got)) and np.abs(got[:, 0]).max() > 1e-7, "the rotor moved"
+    scale = np.abs(expected).max(axis=0)
+    for j, o in enumerate(outputs):
+        assert np.abs(got[:, j] - expected[:, j]).max() <= 1e-9 * scale[j], o

@@ -213,7 +213,10 @@ impl RotorStepper {
     }
 
     fn ensure_matrices(&mut self, omega: f64, h: f64) {
-        let fresh = matches!(&self.cache, Some(m) if m.omega.to_bits() == omega.to_bits() && m.h.to_bits() == h.to_bits());
+        // Masters that count time in integers (libcosim: nanoseconds) pass step sizes that differ
+        // in the last bits from step to step; reusing the matrices within 1e-12 relative changes
+        // the result by that much, while a fresh exponential costs a thousand steps.
+        let fresh = matches!(&self.cache, Some(m) if m.omega.to_bits() == omega.to_bits() && (m.h - h).abs() <= 1e-12 * m.h);
         if !fresh {
             let n = self.rotor.modes;
             let a = self.rotor.state_matrix(omega);
