@@ -155,6 +155,10 @@ def build_rotor(rs, cfg, theory_override=None):
     # Sum bearings per node: [zz, zy, yz, yy] for stiffness and damping.
     per_node = {}
     for b in model.get("bearings", []):
+        if b.get("sensor_node", b["node"]) != b["node"] or b.get("k_s", 0.0):
+            # ROSS's bearing acts on its own node's displacement only.
+            sys.exit(f"bearing at node {b['node']}: sensor_node / k_s (non-collocated PD bearing) "
+                     "cannot be represented in ROSS")
         k, d = b.get("k", 0.0), b.get("d", 0.0)
         kk = [b.get("kzz", k), b.get("kzy", 0.0), b.get("kyz", 0.0), b.get("kyy", k)]
         dd = [b.get("dzz", d), b.get("dzy", 0.0), b.get("dyz", 0.0), b.get("dyy", d)]

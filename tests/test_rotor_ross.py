@@ -38,10 +38,21 @@ def ross(config, speeds, modes):
     return read(out)
 
 
-@pytest.mark.parametrize("config", ["ross-check.toml", "ross-check-damped.toml"])
-def test_campbell_matches_ross(config):
-    path = ROOT / "configs" / config
-    speeds, modes = "0:800:5", 8
+def rig_on_collocated_bearings(tmp_path):
+    """The thesis rig rotor (configs/rig.toml) on collocated bearings k = 1 MN/m, d = 3500 Ns/m
+    at the magnets: ROSS cannot represent the non-collocated PD bearing of rig-pd.toml."""
+    text = (ROOT / "configs" / "rig.toml").read_text().replace("[model.reduction]\nmodes = 20", "")
+    for node in (4, 12):
+        text += f"\n[[model.bearings]]\nnode = {node}\nk = 1.0e6\nd = 3500.0\n"
+    path = tmp_path / "rig-collocated.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("config", ["ross-check.toml", "ross-check-damped.toml", "rig"])
+def test_campbell_matches_ross(config, tmp_path):
+    path = rig_on_collocated_bearings(tmp_path) if config == "rig" else ROOT / "configs" / config
+    speeds, modes = ("0:628:5", 10) if config == "rig" else ("0:800:5", 8)
     a, b = ours(path, speeds, modes), ross(path, speeds, modes)
     assert len(a) == len(b) == 5 * modes
     for omega in sorted({k[0] for k in a}):

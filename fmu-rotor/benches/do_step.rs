@@ -3,7 +3,8 @@
 //! (`RotorStepper::step`) measured in the same run.
 //!
 //! Per step: `fmi2SetReal` of two force inputs, `fmi2DoStep`, `fmi2GetReal` of four outputs.
-//! Rotor: configs/ross-check.toml with `[model.reduction] modes = N`. Best of 5 runs of 2e5
+//! Rotors: configs/ross-check.toml with `[model.reduction] modes = N`, and the thesis rig
+//! (configs/rig.toml, 20 modes, six disks: the unbalance of its four named disks is evaluated). Best of 5 runs of 2e5
 //! steps at 8192 Hz. Run: `scripts/build-fmus && ROTOR_FMU_SO=target/x86_64-unknown-linux-gnu/release/libfmu_rotor.so cargo bench -p fmu-rotor`.
 
 #[path = "../tests/common/mod.rs"]
@@ -28,12 +29,21 @@ fn best(mut f: impl FnMut()) -> f64 {
 }
 
 fn main() {
-    println!("modes  FMU ns/step  library ns/step  ratio  real-time factor (FMU, 8192 Hz)");
-    for modes in [4, 10, 20, 40] {
-        let text = common::ross_check_with_modes(modes);
+    println!("rotor             modes  FMU ns/step  library ns/step  ratio  real-time factor (FMU, 8192 Hz)");
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut cases: Vec<(&str, String, usize, &str, &str)> =
+        [4, 10, 20, 40].into_iter().map(|m| ("ross-check", common::ross_check_with_modes(m), m, "disk", "nde")).collect();
+    // The thesis rig as the closed loop uses it: free rotor, 20 modes (configs/rig.toml).
+    cases.push(("rig", std::fs::read_to_string(root.join("configs/rig.toml")).unwrap(), 20, "amb_nde", "nde"));
+    for (label, text, modes, force_at, output_at) in cases {
         let fmu = common::rotor(&text, 300.0);
-        let inputs = [fmu.vr("disk.Fz"), fmu.vr("disk.Fy")];
-        let outputs = [fmu.vr("nde.rz"), fmu.vr("nde.ry"), fmu.vr("disk.rz"), fmu.vr("disk.ry")];
+        let inputs = [fmu.vr(&format!("{force_at}.Fz")), fmu.vr(&format!("{force_at}.Fy"))];
+        let outputs = [
+            fmu.vr(&format!("{output_at}.rz")),
+            fmu.vr(&format!("{output_at}.ry")),
+            fmu.vr(&format!("{force_at}.rz")),
+            fmu.vr(&format!("{force_at}.ry")),
+        ];
         let mut step = 0usize;
         let mut out = [0.0; 4];
         let fmu_ns = best(|| unsafe {
@@ -49,18 +59,18 @@ fn main() {
         let config = RotorConfig::from_toml(&text).unwrap();
         let model = RotorModel::assemble(&config).unwrap();
         let mut stepper = RotorStepper::new(ReducedRotor::new(&model, Reduction::Modes(modes)).unwrap());
-        let nde = model.station("nde").unwrap().rz;
-        let disk = model.station("disk").unwrap().rz;
+        let output_dof = model.station(output_at).unwrap().rz;
+        let force_dof = model.station(force_at).unwrap().rz;
         let mut force = vec![0.0; modes];
-        let unbalance = [(0.0, 0.0)];
+        let unbalance = vec![(0.0, 0.0); model.unbalances.len()];
         let lib_ns = best(|| {
             for i in 0..STEPS {
                 force.iter_mut().for_each(|f| *f = 0.0);
-                stepper.add_force(disk, (i % 17) as f64, &mut force);
+                stepper.add_force(force_dof, (i % 17) as f64, &mut force);
                 stepper.step(300.0, 0.0, H, &force, &unbalance);
-                black_box(stepper.dof_motion(nde));
+                black_box(stepper.dof_motion(output_dof));
             }
         });
-        println!("{modes:<6} {fmu_ns:<12.0} {lib_ns:<16.0} {:<6.2} {:.0}x", fmu_ns / lib_ns, 1e9 / 8192.0 / fmu_ns);
+        println!("{label:<17} {modes:<6} {fmu_ns:<12.0} {lib_ns:<16.0} {:<6.2} {:.0}x", fmu_ns / lib_ns, 1e9 / 8192.0 / fmu_ns);
     }
 }

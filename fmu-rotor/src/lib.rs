@@ -24,15 +24,18 @@
 use fmi2_export::{Decl, Model, ModelInfo, RealVar, StepError, TableBuilder, Values, VariableTable};
 use rotorsim::rotor::config::{Role, RotorConfig};
 use rotorsim::rotor::reduced::{ReducedRotor, Reduction, RotorStepper};
+use rotorsim::linalg::dot;
 use rotorsim::rotor::model::BASE_MOTION;
 use rotorsim::rotor::RotorModel;
 
 struct StationIo {
-    rz_dof: usize,
-    ry_dof: usize,
+    /// The mode-shape rows of the station's r_z and r_y, contiguous (`[rz; ry]`, 2N): the
+    /// modal force of a station force and the station motion from the modal state.
+    shape: Vec<f64>,
     force: Option<(RealVar, RealVar)>,
     outputs: [RealVar; 4],
 }
+
 
 /// Unbalance of one disk: inputs when the disk is named, constants otherwise.
 enum Eccentricity {
@@ -81,10 +84,11 @@ fn describe_role(role: Role) -> &'static str {
 impl RotorFmu {
     fn write_outputs(&self, v: &mut Values) {
         let housing = self.base.map(|b| v[b]);
+        let (eta, rate) = self.stepper.state().split_at(self.stepper.rotor.modes);
         for s in &self.stations {
-            let (rz, vz) = self.stepper.dof_motion(s.rz_dof);
-            let (ry, vy) = self.stepper.dof_motion(s.ry_dof);
-            for ((var, value), base) in s.outputs.iter().zip([rz, ry, vz, vy]).zip(housing) {
+            let (z, y) = s.shape.split_at(eta.len());
+            let motion = [dot(z, eta), dot(y, eta), dot(z, rate), dot(y, rate)];
+            for ((var, value), base) in s.outputs.iter().zip(motion).zip(housing) {
                 v[*var] = value - base;
             }
         }
@@ -182,7 +186,10 @@ impl Model for RotorFmu {
                 out(&mut t, "vz", "m/s", "mm/s", "Velocity along z", "base.vz"),
                 out(&mut t, "vy", "m/s", "mm/s", "Velocity along y", "base.vy"),
             ];
-            io.push(StationIo { rz_dof: s.rz, ry_dof: s.ry, force, outputs });
+            let mut shape = vec![0.0; 2 * modes];
+            stepper.add_force(s.rz, 1.0, &mut shape[..modes]);
+            stepper.add_force(s.ry, 1.0, &mut shape[modes..]);
+            io.push(StationIo { shape, force, outputs });
         }
         let phi = t.real(Decl::output("phi", "Rotor angle, the integral of Omega from 0").unit("rad").initially_depends_on::<&str>(&[]));
         let unbalance = vec![(0.0, 0.0); disks.len()];
@@ -226,8 +233,11 @@ impl Model for RotorFmu {
         self.modal_force.iter_mut().for_each(|f| *f = 0.0);
         for s in &self.stations {
             if let Some((fz, fy)) = s.force {
-                self.stepper.add_force(s.rz_dof, v[fz], &mut self.modal_force);
-                self.stepper.add_force(s.ry_dof, v[fy], &mut self.modal_force);
+                let (fz, fy) = (v[fz], v[fy]);
+                let (z, y) = s.shape.split_at(self.modal_force.len());
+                for ((f, a), b) in self.modal_force.iter_mut().zip(z).zip(y) {
+                    *f += a * fz + b * fy;
+                }
             }
         }
         for (input, modal) in self.base.iter().zip(&self.base_modal) {

@@ -29,7 +29,7 @@
 
 use super::modal::ModalSolver;
 use super::model::{RotorModel, PSI_Y, PSI_Z, RY, RZ};
-use crate::linalg::expm;
+use crate::linalg::{dot, expm};
 use faer::{c64, Mat};
 
 /// How many modes the reduced model keeps.
@@ -169,21 +169,6 @@ struct StepMatrices {
     rows: Vec<f64>,
 }
 
-/// Dot product with eight independent partial sums, so that the compiler can vectorise it
-/// (a single running sum fixes the order of the additions and cannot be).
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; 8];
-    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for i in 0..8 {
-            acc[i] += x[i] * y[i];
-        }
-    }
-    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
-    acc.iter().sum::<f64>() + tail
-}
 
 /// Exact ZOH time stepping of a [`ReducedRotor`], for the FMU and for library simulations.
 pub struct RotorStepper {
