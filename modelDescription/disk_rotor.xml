@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Disk system of thesis 4.3: 50 kg point mass, k = 1 MN/m, d = 1400 Ns/m" guid="{1c31e5ba-85a4-9932-d51b-d1ebf454e77d}" description="Flexible rotor finite-element model (Timoshenko beams, rigid disks, linear bearings, gyroscopics, internal damping), modally reduced on the Omega = 0 basis with speed-dependent reduced matrices and integrated exactly over each communication step. Forces are those acting on the rotor; displacements are relative to the housing." version="0.1.0" generationTool="rotorfmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Disk system of thesis 4.3: 50 kg point mass, k = 1 MN/m, d = 1400 Ns/m" guid="{177b42a4-7268-8d47-473c-9489d0ebb747}" description="Flexible rotor finite-element model (Timoshenko beams, rigid disks, linear bearings, gyroscopics, internal damping), modally reduced on the Omega = 0 basis with speed-dependent reduced matrices and integrated exactly over each communication step. Forces are those acting on the rotor; displacements are relative to the housing." version="0.1.0" generationTool="rotorfmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="rotor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -42,86 +42,89 @@
     <ScalarVariable name="Omega" valueReference="0" description="Rotor speed; positive turns the rotor from +z towards +y" causality="input" variability="continuous">
       <Real unit="rad/s" displayUnit="rpm" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="disk.eps" valueReference="1" description="Unbalance eccentricity of the disk's centre of mass (a step is a mass loss)" causality="input" variability="continuous">
+    <ScalarVariable name="Omega_max" valueReference="1" description="Largest |Omega| of the run-up table: a changing speed within it steps as fast as a fixed one; beyond it each step computes its own matrices (slow); 0 switches the table off" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s" displayUnit="rpm" min="0" max="100000" start="1000"/>
+    </ScalarVariable>
+    <ScalarVariable name="disk.eps" valueReference="2" description="Unbalance eccentricity of the disk's centre of mass (a step is a mass loss)" causality="input" variability="continuous">
       <Real unit="m" displayUnit="um" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="disk.eps_phase" valueReference="2" description="Angle of the eccentricity from +z at phi = 0, in the spin sense" causality="input" variability="continuous">
+    <ScalarVariable name="disk.eps_phase" valueReference="3" description="Angle of the eccentricity from +z at phi = 0, in the spin sense" causality="input" variability="continuous">
       <Real unit="rad" displayUnit="deg" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="disk.Fz" valueReference="3" description="Force on the rotor along z at the disk (node 1)" causality="input" variability="continuous">
+    <ScalarVariable name="disk.Fz" valueReference="4" description="Force on the rotor along z at the disk (node 1)" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="disk.Fy" valueReference="4" description="Force on the rotor along y at the disk (node 1)" causality="input" variability="continuous">
+    <ScalarVariable name="disk.Fy" valueReference="5" description="Force on the rotor along y at the disk (node 1)" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="aux.Fz" valueReference="5" description="Force on the rotor along z at the auxiliary bearing (node 1)" causality="input" variability="continuous">
+    <ScalarVariable name="aux.Fz" valueReference="6" description="Force on the rotor along z at the auxiliary bearing (node 1)" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="aux.Fy" valueReference="6" description="Force on the rotor along y at the auxiliary bearing (node 1)" causality="input" variability="continuous">
+    <ScalarVariable name="aux.Fy" valueReference="7" description="Force on the rotor along y at the auxiliary bearing (node 1)" causality="input" variability="continuous">
       <Real unit="N" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="base.rz" valueReference="7" description="Housing displacement along z (absolute; the outputs are relative to it)" causality="input" variability="continuous">
+    <ScalarVariable name="base.rz" valueReference="8" description="Housing displacement along z (absolute; the outputs are relative to it)" causality="input" variability="continuous">
       <Real unit="m" displayUnit="um" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="base.ry" valueReference="8" description="Housing displacement along y (absolute; the outputs are relative to it)" causality="input" variability="continuous">
+    <ScalarVariable name="base.ry" valueReference="9" description="Housing displacement along y (absolute; the outputs are relative to it)" causality="input" variability="continuous">
       <Real unit="m" displayUnit="um" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="base.vz" valueReference="9" description="Housing velocity along z (absolute; the outputs are relative to it)" causality="input" variability="continuous">
+    <ScalarVariable name="base.vz" valueReference="10" description="Housing velocity along z (absolute; the outputs are relative to it)" causality="input" variability="continuous">
       <Real unit="m/s" displayUnit="mm/s" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="base.vy" valueReference="10" description="Housing velocity along y (absolute; the outputs are relative to it)" causality="input" variability="continuous">
+    <ScalarVariable name="base.vy" valueReference="11" description="Housing velocity along y (absolute; the outputs are relative to it)" causality="input" variability="continuous">
       <Real unit="m/s" displayUnit="mm/s" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="disk.rz" valueReference="11" description="Displacement along z at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="disk.rz" valueReference="12" description="Displacement along z at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="um"/>
     </ScalarVariable>
-    <ScalarVariable name="disk.ry" valueReference="12" description="Displacement along y at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="disk.ry" valueReference="13" description="Displacement along y at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="um"/>
     </ScalarVariable>
-    <ScalarVariable name="disk.vz" valueReference="13" description="Velocity along z at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="disk.vz" valueReference="14" description="Velocity along z at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" displayUnit="mm/s"/>
     </ScalarVariable>
-    <ScalarVariable name="disk.vy" valueReference="14" description="Velocity along y at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="disk.vy" valueReference="15" description="Velocity along y at station disk (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" displayUnit="mm/s"/>
     </ScalarVariable>
-    <ScalarVariable name="aux.rz" valueReference="15" description="Displacement along z at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="aux.rz" valueReference="16" description="Displacement along z at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="um"/>
     </ScalarVariable>
-    <ScalarVariable name="aux.ry" valueReference="16" description="Displacement along y at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="aux.ry" valueReference="17" description="Displacement along y at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m" displayUnit="um"/>
     </ScalarVariable>
-    <ScalarVariable name="aux.vz" valueReference="17" description="Velocity along z at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="aux.vz" valueReference="18" description="Velocity along z at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" displayUnit="mm/s"/>
     </ScalarVariable>
-    <ScalarVariable name="aux.vy" valueReference="18" description="Velocity along y at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="aux.vy" valueReference="19" description="Velocity along y at station aux (node 1), relative to the housing" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s" displayUnit="mm/s"/>
     </ScalarVariable>
-    <ScalarVariable name="phi" valueReference="19" description="Rotor angle, the integral of Omega from 0" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="phi" valueReference="20" description="Rotor angle, the integral of Omega from 0" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="12" dependencies="8"/>
       <Unknown index="13" dependencies="9"/>
       <Unknown index="14" dependencies="10"/>
       <Unknown index="15" dependencies="11"/>
-      <Unknown index="16" dependencies="8"/>
+      <Unknown index="16" dependencies="12"/>
       <Unknown index="17" dependencies="9"/>
       <Unknown index="18" dependencies="10"/>
       <Unknown index="19" dependencies="11"/>
-      <Unknown index="20" dependencies=""/>
+      <Unknown index="20" dependencies="12"/>
+      <Unknown index="21" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="12" dependencies="8"/>
       <Unknown index="13" dependencies="9"/>
       <Unknown index="14" dependencies="10"/>
       <Unknown index="15" dependencies="11"/>
-      <Unknown index="16" dependencies="8"/>
+      <Unknown index="16" dependencies="12"/>
       <Unknown index="17" dependencies="9"/>
       <Unknown index="18" dependencies="10"/>
       <Unknown index="19" dependencies="11"/>
-      <Unknown index="20" dependencies=""/>
+      <Unknown index="20" dependencies="12"/>
+      <Unknown index="21" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

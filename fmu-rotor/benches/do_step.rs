@@ -73,4 +73,32 @@ fn main() {
         });
         println!("{label:<17} {modes:<6} {fmu_ns:<12.0} {lib_ns:<16.0} {:<6.2} {:.0}x", fmu_ns / lib_ns, 1e9 / 8192.0 / fmu_ns);
     }
+
+    // A run-up of the rig: Omega changes at every step (0 -> 600 rad/s over each run of 2e5
+    // steps), so the step matrices come from the speed table; baseline: the fixed-speed step of
+    // the same FMU measured just before.
+    let text = std::fs::read_to_string(root.join("configs/rig.toml")).unwrap();
+    let fmu = common::rotor(&text, 0.0);
+    let omega = [fmu.vr("Omega")];
+    let inputs = [fmu.vr("amb_nde.Fz"), fmu.vr("amb_nde.Fy")];
+    let outputs = [fmu.vr("nde.rz"), fmu.vr("nde.ry"), fmu.vr("amb_nde.rz"), fmu.vr("amb_nde.ry")];
+    let mut out = [0.0; 4];
+    let mut step = 0usize;
+    let mut run = |ramp: bool| {
+        best(|| unsafe {
+            for i in 0..STEPS {
+                let speed = if ramp { 600.0 * i as f64 / STEPS as f64 } else { 300.0 };
+                let u = [(step % 17) as f64, -1.0];
+                (fmu.set_real)(fmu.c, omega.as_ptr(), 1, [speed].as_ptr());
+                (fmu.set_real)(fmu.c, inputs.as_ptr(), 2, u.as_ptr());
+                (fmu.do_step)(fmu.c, step as f64 * H, H, 1);
+                (fmu.get_real)(fmu.c, outputs.as_ptr(), 4, out.as_mut_ptr());
+                black_box(&out);
+                step += 1;
+            }
+        })
+    };
+    let fixed_ns = run(false);
+    let ramp_ns = run(true);
+    println!("rig run-up (speed table): {ramp_ns:.0} ns/step against {fixed_ns:.0} ns/step at fixed speed (ratio {:.2}), {:.0}x real time", ramp_ns / fixed_ns, 1e9 / 8192.0 / ramp_ns);
 }

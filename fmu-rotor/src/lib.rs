@@ -17,7 +17,9 @@
 //! directly (`rz - base.rz`), and ModelStructure says so; everything else is a state.
 //!
 //! Integration: `rotorsim::rotor::reduced::RotorStepper`, exact for inputs held over the step
-//! (and for the unbalance force rotating with the rotor at the held speed). The angular
+//! (and for the unbalance force rotating with the rotor at the held speed). While `Omega`
+//! changes from step to step, the step matrices come from a table over `|Omega| <= Omega_max`
+//! (within 1e-9 of the exact ones; see the stepper's cache policy). The angular
 //! acceleration in the unbalance force is the speed change of the previous step divided by its
 //! length. Not modelled: housing rotations, gravity (apply it as a station force).
 
@@ -53,6 +55,7 @@ pub struct RotorFmu {
     stations: Vec<StationIo>,
     disks: Vec<DiskIo>,
     omega: RealVar,
+    omega_max: RealVar,
     phi: RealVar,
     /// Housing motion inputs in the order of `BASE_MOTION` and their modal forces per unit.
     base: [RealVar; 4],
@@ -122,6 +125,16 @@ impl Model for RotorFmu {
         let stepper = RotorStepper::new(reduced);
         let mut t = TableBuilder::new();
         let omega = t.real(Decl::input("Omega", "Rotor speed; positive turns the rotor from +z towards +y").unit("rad/s").display("rpm").start(0.0));
+        let omega_max = t.real(
+            Decl::parameter(
+                "Omega_max",
+                "Largest |Omega| of the run-up table: a changing speed within it steps as fast as a fixed one; beyond it each step computes its own matrices (slow); 0 switches the table off",
+            )
+            .unit("rad/s")
+            .display("rpm")
+            .start(1000.0)
+            .range(0.0, 1e5),
+        );
         let mut disks = Vec::new();
         for (d, u) in config.disks.iter().zip(&model.unbalances) {
             let eccentricity = match &d.name {
@@ -200,6 +213,7 @@ impl Model for RotorFmu {
                 stations: io,
                 disks,
                 omega,
+                omega_max,
                 phi,
                 base,
                 base_modal,
@@ -217,6 +231,8 @@ impl Model for RotorFmu {
         let zero = vec![0.0; self.stepper.state().len()];
         self.stepper.set_state(&zero);
         self.stepper.angle = 0.0;
+        self.stepper.set_speed_table(v[self.omega_max]);
+        self.stepper.set_previous_speed(f64::NAN);
         self.previous_omega = f64::NAN;
         self.previous_step = f64::NAN;
         self.write_outputs(v);
@@ -293,6 +309,9 @@ impl Model for RotorFmu {
         }
         self.stepper.set_state(&state[..n]);
         self.stepper.angle = state[n];
+        // The stepper tells a ramp from a fixed speed by the previous speed: restore it too, so
+        // the continuation takes the same path (table or exact) as the original run.
+        self.stepper.set_previous_speed(previous_omega);
         self.previous_omega = state[n + 1];
         self.previous_step = state[n + 2];
         Ok(())

@@ -164,3 +164,39 @@ fn run_up_unbalance_matches_an_independent_integration() {
     assert!(scale > 1e-6, "the rotor responds");
     assert!((z - r.re).abs() < 1e-9 * scale && (y - r.im).abs() < 1e-9 * scale, "stepper ({z}, {y}) vs RK4 {r:?}");
 }
+
+/// A run-up of the thesis rig (20 modes, 0 -> 600 rad/s in 0.5 s at 8192 Hz, unbalance on the
+/// non-driven-end disk) stepped with the speed table against the exact step matrices computed
+/// afresh at every step's speed: the table's interpolation error (<= 1e-9 per step by
+/// construction) stays small over the whole ramp, and the exact run really recomputes.
+#[test]
+fn run_up_with_the_speed_table_follows_the_exact_run_up() {
+    let model = load("rig.toml");
+    let rotor = ReducedRotor::new(&model, Reduction::Modes(20)).unwrap();
+    let h = 1.0 / 8192.0;
+    let steps = 4096;
+    let mut unbalance = vec![(0.0, 0.0); model.unbalances.len()];
+    let disk4 = model.unbalances.iter().position(|u| u.name.as_deref() == Some("disk4")).unwrap();
+    unbalance[disk4] = (12.95 * 1e-4, 0.3);
+    let zero = vec![0.0; rotor.modes];
+    let run = |table: f64| {
+        let mut stepper = RotorStepper::new(rotor.clone());
+        stepper.set_speed_table(table);
+        let mut states = Vec::new();
+        let rate = 600.0 / (steps as f64 * h);
+        for k in 0..steps {
+            stepper.step(rate * k as f64 * h, rate, h, &zero, &unbalance);
+            states.push(stepper.state().to_vec());
+        }
+        (states, stepper.exact_computations)
+    };
+    let (exact, exact_count) = run(0.0);
+    let (tabled, table_count) = run(700.0);
+    assert_eq!(exact_count, steps, "without the table every step computes its own matrices");
+    assert!(table_count < 200, "{table_count} exact computations with the table");
+    let scale = exact.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    let error = exact.iter().flatten().zip(tabled.iter().flatten()).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale;
+    println!("speed table: {table_count} exact computations, largest state difference {error:e} of the largest state");
+    assert!(scale > 1e-6, "the rotor moved");
+    assert!(error < 1e-8, "relative state difference {error:e}");
+}

@@ -20,12 +20,20 @@
 //! (constant, cos and sin blocks; the sin block's column gives `-Hs`). No inverse of `A`, so
 //! free rotors and exact resonance are fine.
 //!
-//! Cache policy: the step matrices are computed for a `(Omega, h)` pair and reused while both
-//! stay bit-identical (fixed speed, fixed step: no work and no allocation per step); a new speed
-//! or step size recomputes them (an exponential of size `8 N`, about a millisecond for N = 20).
-//! A run-up therefore pays that on every step, and allocates while doing it (the FMU's
-//! no-allocation contract holds at fixed speed and step only); cheaper schemes for varying speed
-//! are future work.
+//! Cache policy, for speed `Omega` and step `h`:
+//! - At a fixed speed (this step's `Omega` equals the previous step's) the step matrices of that
+//!   exact `(Omega, h)` are computed once (an exponential of size `5 N`, about a millisecond for
+//!   N = 20) and reused while both stay the same (`h` within 1e-12 relative): no work and no
+//!   allocation per step.
+//! - While the speed changes from step to step (run-up, run-down), the step matrices are
+//!   interpolated in `Omega` from a table over `[-omega_max, omega_max]` built once per step size
+//!   ([`RotorStepper::set_speed_table`]; quadratic Lagrange interpolation through three grid
+//!   speeds, spacing chosen so the interpolated matrices are within [`SPEED_TABLE_TOLERANCE`] of
+//!   the exact ones, checked at build). Interpolating costs three products instead of one and
+//!   allocates nothing. A speed outside the table, or a ramp with the table switched off, falls
+//!   back to the exact matrices per step (slow, and it allocates).
+//! - A new step size rebuilds what it needs: the fixed-speed matrices at once, the table at the
+//!   next changing-speed step.
 
 use super::modal::ModalSolver;
 use super::model::{RotorModel, PSI_Y, PSI_Z, RY, RZ};
@@ -169,6 +177,36 @@ struct StepMatrices {
     rows: Vec<f64>,
 }
 
+/// Largest relative difference (max-norm over the block `[E | Gamma | Hc | -Hs]`, relative to
+/// its largest entry) between interpolated and exact step matrices that the speed table allows.
+/// 1e-9 keeps the table's error far below that of holding the speed over a step during a ramp
+/// (relative `Omega' h^2 |G~| / 2`, ~1e-6 for 100 rad/s^2 at 8192 Hz).
+pub const SPEED_TABLE_TOLERANCE: f64 = 1e-9;
+
+/// Step matrices on an equally spaced speed grid, for one step size.
+struct SpeedTable {
+    h: f64,
+    first_speed: f64,
+    spacing: f64,
+    /// Row-major step matrices per grid speed, as in [`StepMatrices::rows`].
+    entries: Vec<Vec<f64>>,
+}
+
+impl SpeedTable {
+    /// The three grid points around `omega` and their quadratic Lagrange weights, or `None`
+    /// outside the table.
+    fn stencil(&self, omega: f64) -> Option<(usize, [f64; 3])> {
+        let position = (omega - self.first_speed) / self.spacing;
+        let last = (self.entries.len() - 1) as f64;
+        if !(position >= 0.0 && position <= last) {
+            return None;
+        }
+        let centre = position.round().clamp(1.0, last - 1.0);
+        let t = position - centre;
+        Some((centre as usize - 1, [t * (t - 1.0) / 2.0, 1.0 - t * t, t * (t + 1.0) / 2.0]))
+    }
+}
+
 
 /// Exact ZOH time stepping of a [`ReducedRotor`], for the FMU and for library simulations.
 pub struct RotorStepper {
@@ -180,13 +218,30 @@ pub struct RotorStepper {
     /// Rotor angle `phi = int Omega dt` [rad].
     pub angle: f64,
     cache: Option<StepMatrices>,
+    /// Half-width of the speed table [rad/s]; 0 switches it off.
+    table_max_speed: f64,
+    table: Option<SpeedTable>,
+    /// Speed of the previous step (NaN before the first): tells a fixed speed from a ramp.
+    previous_omega: f64,
+    /// Exact step-matrix computations so far (for tests and diagnostics).
+    pub exact_computations: usize,
 }
 
 impl RotorStepper {
     pub fn new(rotor: ReducedRotor) -> Self {
         let n = 2 * rotor.modes;
         let modes = rotor.modes;
-        RotorStepper { rotor, state: vec![0.0; n], input: vec![0.0; 5 * modes], angle: 0.0, cache: None }
+        RotorStepper {
+            rotor,
+            state: vec![0.0; n],
+            input: vec![0.0; 5 * modes],
+            angle: 0.0,
+            cache: None,
+            table_max_speed: 0.0,
+            table: None,
+            previous_omega: f64::NAN,
+            exact_computations: 0,
+        }
     }
 
     pub fn state(&self) -> &[f64] {
@@ -197,58 +252,117 @@ impl RotorStepper {
         self.state.copy_from_slice(state);
     }
 
+    /// Tabulates the step matrices over `[-max_speed, max_speed]` for speeds that change from
+    /// step to step (module documentation); 0 switches the table off. The table itself is built
+    /// at the first changing-speed step, for that step size.
+    pub fn set_speed_table(&mut self, max_speed: f64) {
+        assert!(max_speed.is_finite() && max_speed >= 0.0, "speed table range {max_speed}");
+        if max_speed != self.table_max_speed {
+            self.table_max_speed = max_speed;
+            self.table = None;
+        }
+    }
+
+    /// Forgets the previous step's speed (after a state restore or a reset).
+    pub fn set_previous_speed(&mut self, omega: f64) {
+        self.previous_omega = omega;
+    }
+
+    /// Exact `[E | Gamma | Hc | -Hs]` at `(omega, h)`, row-major (2N x 5N).
+    fn step_matrices(&mut self, omega: f64, h: f64) -> Vec<f64> {
+        self.exact_computations += 1;
+        let n = self.rotor.modes;
+        let a = self.rotor.state_matrix(omega);
+        let s = 2 * n; // state size
+        // Blocks: x (s), constant forcing (n, into the velocity rows), cos (n), sin (n).
+        let size = s + 3 * n;
+        let aug = Mat::<f64>::from_fn(size, size, |r, c| {
+            let v = if r < s {
+                if c < s {
+                    a[(r, c)]
+                } else if r >= n && c < s + 2 * n {
+                    // The constant and the cos blocks force the eta'' rows (identity).
+                    let col = (c - s) % n;
+                    if col == r - n { 1.0 } else { 0.0 }
+                } else {
+                    0.0
+                }
+            } else if r >= s + n && r < s + 2 * n && c >= s + 2 * n {
+                // cos' = -Omega sin
+                if c - (s + 2 * n) == r - (s + n) { -omega } else { 0.0 }
+            } else if r >= s + 2 * n && c >= s + n && c < s + 2 * n {
+                // sin' = Omega cos
+                if c - (s + n) == r - (s + 2 * n) { omega } else { 0.0 }
+            } else {
+                0.0
+            };
+            v * h
+        });
+        // Balance before the exponential: with displacements scaled by the modal frequency
+        // (`xi = W eta`), the undamped block becomes a rotation of norm w_max instead of
+        // w_max^2, and the exponential keeps the energy to rounding (a diagonal similarity,
+        // undone below: E = D^-1 exp(D M D^-1) D).
+        let scale: Vec<f64> = (0..size)
+            .map(|i| if i < n { self.rotor.stiffness[(i, i)].abs().sqrt().max(1.0) } else { 1.0 })
+            .collect();
+        let balanced = Mat::<f64>::from_fn(size, size, |r, c| aug[(r, c)] * scale[r] / scale[c]);
+        let xb = expm(&balanced);
+        let x = Mat::<f64>::from_fn(size, size, |r, c| xb[(r, c)] * scale[c] / scale[r]);
+        // Columns 0..s: E; s..s+n: Gamma; s+n..s+2n: Hc; s+2n..s+3n: -Hs (the sin block).
+        let width = s + 3 * n;
+        let mut rows = vec![0.0; s * width];
+        for r in 0..s {
+            for c in 0..width {
+                rows[r * width + c] = x[(r, c)];
+            }
+        }
+        rows
+    }
+
     fn ensure_matrices(&mut self, omega: f64, h: f64) {
         // Masters that count time in integers (libcosim: nanoseconds) pass step sizes that differ
         // in the last bits from step to step; reusing the matrices within 1e-12 relative changes
         // the result by that much, while a fresh exponential costs a thousand steps.
         let fresh = matches!(&self.cache, Some(m) if m.omega.to_bits() == omega.to_bits() && (m.h - h).abs() <= 1e-12 * m.h);
         if !fresh {
-            let n = self.rotor.modes;
-            let a = self.rotor.state_matrix(omega);
-            let s = 2 * n; // state size
-            // Blocks: x (s), constant forcing (n, into the velocity rows), cos (n), sin (n).
-            let size = s + 3 * n;
-            let aug = Mat::<f64>::from_fn(size, size, |r, c| {
-                let v = if r < s {
-                    if c < s {
-                        a[(r, c)]
-                    } else if r >= n && c < s + 2 * n {
-                        // The constant and the cos blocks force the eta'' rows (identity).
-                        let col = (c - s) % n;
-                        if col == r - n { 1.0 } else { 0.0 }
-                    } else {
-                        0.0
-                    }
-                } else if r >= s + n && r < s + 2 * n && c >= s + 2 * n {
-                    // cos' = -Omega sin
-                    if c - (s + 2 * n) == r - (s + n) { -omega } else { 0.0 }
-                } else if r >= s + 2 * n && c >= s + n && c < s + 2 * n {
-                    // sin' = Omega cos
-                    if c - (s + n) == r - (s + 2 * n) { omega } else { 0.0 }
-                } else {
-                    0.0
-                };
-                v * h
-            });
-            // Balance before the exponential: with displacements scaled by the modal frequency
-            // (`xi = W eta`), the undamped block becomes a rotation of norm w_max instead of
-            // w_max^2, and the exponential keeps the energy to rounding (a diagonal similarity,
-            // undone below: E = D^-1 exp(D M D^-1) D).
-            let scale: Vec<f64> = (0..size)
-                .map(|i| if i < n { self.rotor.stiffness[(i, i)].abs().sqrt().max(1.0) } else { 1.0 })
-                .collect();
-            let balanced = Mat::<f64>::from_fn(size, size, |r, c| aug[(r, c)] * scale[r] / scale[c]);
-            let xb = expm(&balanced);
-            let x = Mat::<f64>::from_fn(size, size, |r, c| xb[(r, c)] * scale[c] / scale[r]);
-            // Columns 0..s: E; s..s+n: Gamma; s+n..s+2n: Hc; s+2n..s+3n: -Hs (the sin block).
-            let width = s + 3 * n;
-            let mut rows = vec![0.0; s * width];
-            for r in 0..s {
-                for c in 0..width {
-                    rows[r * width + c] = x[(r, c)];
-                }
-            }
+            let rows = self.step_matrices(omega, h);
             self.cache = Some(StepMatrices { omega, h, rows });
+        }
+    }
+
+    /// Builds the speed table for step `h`: grid spacing from the size of the speed-dependent
+    /// part of `A`, halved until the interpolation error at the worst point of a probe cell
+    /// (a cell midpoint near the top of the range) is within [`SPEED_TABLE_TOLERANCE`].
+    fn build_speed_table(&mut self, h: f64) {
+        let max_speed = self.table_max_speed;
+        // Quadratic interpolation error ~ 0.064 (spacing * h * a)^3 relative, a = |dA/dOmega|.
+        let a0 = self.rotor.state_matrix(0.0);
+        let a1 = self.rotor.state_matrix(1.0);
+        let rate = (0..a0.nrows())
+            .map(|r| (0..a0.ncols()).map(|c| (a1[(r, c)] - a0[(r, c)]).abs()).sum::<f64>())
+            .fold(1.0, f64::max);
+        let mut spacing = (SPEED_TABLE_TOLERANCE / 0.064).cbrt() / (h * rate);
+        loop {
+            let cells = ((2.0 * max_speed / spacing).ceil() as usize).max(2);
+            let spacing_here = 2.0 * max_speed / cells as f64;
+            let speeds: Vec<f64> = (0..=cells).map(|i| -max_speed + i as f64 * spacing_here).collect();
+            let entries: Vec<Vec<f64>> = speeds.iter().map(|&w| self.step_matrices(w, h)).collect();
+            let table = SpeedTable { h, first_speed: -max_speed, spacing: spacing_here, entries };
+            // Probe between the last two grid speeds, where |Omega| and the error are largest;
+            // within a stencil the error peaks half-way between grid speeds.
+            let probe = max_speed - 0.5 * spacing_here;
+            let exact = self.step_matrices(probe, h);
+            let (first, w) = table.stencil(probe).expect("inside the table");
+            let scale = exact.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let error = (0..exact.len())
+                .map(|i| (w[0] * table.entries[first][i] + w[1] * table.entries[first + 1][i] + w[2] * table.entries[first + 2][i] - exact[i]).abs())
+                .fold(0.0, f64::max)
+                / scale;
+            if error <= SPEED_TABLE_TOLERANCE || cells > 100_000 {
+                self.table = Some(table);
+                return;
+            }
+            spacing = spacing_here / 2.0;
         }
     }
 
@@ -258,7 +372,16 @@ impl RotorStepper {
     pub fn step(&mut self, omega: f64, omega_dot: f64, h: f64, modal_force: &[f64], unbalance: &[(f64, f64)]) {
         let n = self.rotor.modes;
         let s = 2 * n;
-        self.ensure_matrices(omega, h);
+        let exact_ready = matches!(&self.cache, Some(m) if m.omega.to_bits() == omega.to_bits() && (m.h - h).abs() <= 1e-12 * m.h);
+        let ramp = !self.previous_omega.is_nan() && self.previous_omega.to_bits() != omega.to_bits();
+        let use_table = ramp && !exact_ready && self.table_max_speed > 0.0 && omega.abs() <= self.table_max_speed;
+        if use_table && !matches!(&self.table, Some(t) if (t.h - h).abs() <= 1e-12 * t.h) {
+            self.build_speed_table(h);
+        }
+        if !use_table {
+            self.ensure_matrices(omega, h);
+        }
+        self.previous_omega = omega;
         // Input vector [x; p; Re q; Im q] with the unbalance
         // q_k = (Omega^2 - j Omega') e^{j phi} sum_d me_d e^{j beta_d} U_dk; then
         // x+ = E x + Gamma p + Hc Re q - Hs Im q = Re(...(Hc + j Hs) q) as derived above.
@@ -276,11 +399,21 @@ impl RotorStepper {
             self.input[s + n + k] = q.re;
             self.input[s + 2 * n + k] = q.im;
         }
-        let m = self.cache.as_ref().expect("ensured above");
         let width = s + 3 * n;
-        for (r, next) in self.state.iter_mut().enumerate() {
-            let row = &m.rows[r * width..(r + 1) * width];
-            *next = dot(row, &self.input);
+        if use_table {
+            let table = self.table.as_ref().expect("built above");
+            let (first, w) = table.stencil(omega).expect("omega is inside the table");
+            let [a, b, c] = [&table.entries[first], &table.entries[first + 1], &table.entries[first + 2]];
+            for (r, next) in self.state.iter_mut().enumerate() {
+                let span = r * width..(r + 1) * width;
+                *next = w[0] * dot(&a[span.clone()], &self.input) + w[1] * dot(&b[span.clone()], &self.input) + w[2] * dot(&c[span], &self.input);
+            }
+        } else {
+            let m = self.cache.as_ref().expect("ensured above");
+            for (r, next) in self.state.iter_mut().enumerate() {
+                let row = &m.rows[r * width..(r + 1) * width];
+                *next = dot(row, &self.input);
+            }
         }
         self.angle += omega * h;
     }
