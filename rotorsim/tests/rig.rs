@@ -55,3 +55,67 @@ fn free_rig_is_the_calibrated_rotor_without_bearings() {
     let expected = 32.98 + 4.0 * 12.95 + 2.0 * 7.99;
     assert!((model.total_mass - expected).abs() < 1e-3, "rotor mass {} kg", model.total_mass);
 }
+
+/// The rig in the explicit-node form: `node_x` and one 2.14 m segment give the same matrices as
+/// the 14 one-element segments of rig.toml.
+#[test]
+fn explicit_node_positions_give_the_same_rotor_as_segments() {
+    let segments = config("rig.toml");
+    let model = RotorModel::assemble(&segments).unwrap();
+    let positions: Vec<String> = model.node_x.iter().map(|x| format!("{x:?}")).collect();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/rig.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    // Keep everything but the shaft segments; add node_x and a single segment.
+    let mut explicit = String::new();
+    let mut skipping = false;
+    for line in text.lines() {
+        if line.starts_with("[[model.shaft]]") {
+            skipping = true;
+            continue;
+        }
+        if skipping && line.starts_with('[') {
+            skipping = false;
+        }
+        if !skipping {
+            explicit.push_str(line);
+            explicit.push('\n');
+        }
+        if line.starts_with("theory") {
+            explicit.push_str(&format!("node_x = [{}]\n", positions.join(", ")));
+        }
+    }
+    explicit.push_str("\n[[model.shaft]]\nlength = 2.14\nouter_diameter = 0.05\nmaterial = \"steel\"\n");
+    let other = RotorModel::assemble(&RotorConfig::from_toml(&explicit).unwrap()).unwrap();
+    assert_eq!(other.dof_count(), model.dof_count());
+    for (a, b) in [(&model.mass, &other.mass), (&model.stiffness, &other.stiffness), (&model.gyroscopic, &other.gyroscopic)] {
+        let scale = (0..a.nrows()).flat_map(|r| (0..a.ncols()).map(move |c| (r, c))).map(|(r, c)| a[(r, c)].abs()).fold(0.0, f64::max);
+        for r in 0..a.nrows() {
+            for c in 0..a.ncols() {
+                assert!((a[(r, c)] - b[(r, c)]).abs() <= 1e-12 * scale, "entry ({r}, {c}): {} against {}", a[(r, c)], b[(r, c)]);
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_node_positions_are_refused_naming_the_field() {
+    let base = |node_x: &str, shaft: &str| {
+        format!(
+            "[model]\nnode_x = {node_x}\n[[model.materials]]\nname = \"steel\"\nE = 2e11\nrho = 7800.0\nnu = 0.3\n{shaft}"
+        )
+    };
+    let segment = |length: f64, extra: &str| format!("[[model.shaft]]\nlength = {length}\nouter_diameter = 0.05\nmaterial = \"steel\"\n{extra}");
+    let cases = [
+        (base("[0.0, 0.5, 0.4]", &segment(0.4, "")), "node_x[2] = 0.4: must be greater than node_x[1] = 0.5"),
+        (base("[0.0]", &segment(0.4, "")), "node_x: 1 position(s)"),
+        (base("[0.0, 0.2, 0.5]", &(segment(0.3, "") + &segment(0.2, ""))), "shaft[0]: ends at x = 0.3 m, which is not in node_x"),
+        (base("[0.0, 0.2, 0.4]", &segment(0.5, "")), "shaft[0]: ends at x = 0.5 m"),
+        (base("[0.0, 0.2, 0.4]", &segment(0.4, "elements = 2\n")), "shaft[0].elements: give node_x or elements per segment, not both"),
+        (base("[0.0, 0.2, 0.5]", &segment(0.4, "")), "shaft[0]: ends at x = 0.4 m"),
+        (format!("[model]\n[[model.materials]]\nname = \"steel\"\nE = 2e11\nrho = 7800.0\nnu = 0.3\n{}", segment(0.4, "")), "shaft[0].elements: missing"),
+    ];
+    for (text, expected) in cases {
+        let err = RotorConfig::from_toml(&text).unwrap_err();
+        assert!(err.contains(expected), "expected '{expected}' in: {err}");
+    }
+}

@@ -38,7 +38,8 @@ pub struct ShaftSegment {
     pub outer_diameter: f64,
     #[serde(default)]
     pub inner_diameter: f64,
-    pub elements: usize,
+    /// Number of equal elements; absent when the description gives `node_x`.
+    pub elements: Option<usize>,
     pub material: String,
     /// Axial force in the segment [N], tension positive (thesis 2.32: the axial-load stiffness).
     #[serde(default)]
@@ -142,6 +143,10 @@ pub struct RotorConfig {
     pub eta_h: f64,
     #[serde(default)]
     pub materials: Vec<Material>,
+    /// Explicit node positions [m], ascending. With them, the shaft segments give lengths only
+    /// and every segment end must be one of these positions; without, each segment has
+    /// `elements` equal elements.
+    pub node_x: Option<Vec<f64>>,
     #[serde(default)]
     pub shaft: Vec<ShaftSegment>,
     #[serde(default)]
@@ -203,7 +208,71 @@ impl RotorConfig {
 
     /// Number of nodes of the mesh.
     pub fn node_count(&self) -> usize {
-        self.shaft.iter().map(|s| s.elements).sum::<usize>() + 1
+        self.elements().len() + 1
+    }
+
+    /// The shaft elements in order: (index of their segment, length). Call after `validate`.
+    pub fn elements(&self) -> Vec<(usize, f64)> {
+        match &self.node_x {
+            Some(x) => {
+                // Each element belongs to the segment that contains its midpoint.
+                let mut ends = Vec::with_capacity(self.shaft.len());
+                let mut end = x[0];
+                for s in &self.shaft {
+                    end += s.length;
+                    ends.push(end);
+                }
+                x.windows(2)
+                    .map(|w| {
+                        let mid = 0.5 * (w[0] + w[1]);
+                        (ends.iter().position(|&e| mid < e).unwrap_or(self.shaft.len() - 1), w[1] - w[0])
+                    })
+                    .collect()
+            }
+            None => self
+                .shaft
+                .iter()
+                .enumerate()
+                .flat_map(|(i, s)| {
+                    let n = s.elements.unwrap_or(0);
+                    std::iter::repeat_n((i, s.length / n.max(1) as f64), n)
+                })
+                .collect(),
+        }
+    }
+
+    /// Tolerance for matching segment ends to node positions: 1e-9 of the shaft length.
+    fn position_tolerance(&self) -> f64 {
+        1e-9 * self.shaft.iter().map(|s| s.length).sum::<f64>().max(1e-3)
+    }
+
+    fn validate_node_positions(&self, x: &[f64]) -> Result<(), String> {
+        if x.len() < 2 {
+            return Err(format!("node_x: {} position(s): give at least two, or use elements per segment", x.len()));
+        }
+        for (i, v) in x.iter().enumerate() {
+            finite(&format!("node_x[{i}]"), *v)?;
+            if i > 0 && *v <= x[i - 1] {
+                return Err(format!("node_x[{i}] = {v}: must be greater than node_x[{}] = {}", i - 1, x[i - 1]));
+            }
+        }
+        let tolerance = self.position_tolerance();
+        let mut end = x[0];
+        for (i, s) in self.shaft.iter().enumerate() {
+            if s.elements.is_some() {
+                return Err(format!("shaft[{i}].elements: give node_x or elements per segment, not both"));
+            }
+            end += s.length;
+            let nearest = x.iter().cloned().min_by(|a, b| (a - end).abs().total_cmp(&(b - end).abs())).expect("two or more");
+            if (nearest - end).abs() > tolerance {
+                return Err(format!("shaft[{i}]: ends at x = {end} m, which is not in node_x (nearest: {nearest} m)"));
+            }
+        }
+        let last = *x.last().expect("two or more");
+        if (end - last).abs() > tolerance {
+            return Err(format!("node_x: the last node is at {last} m but the shaft segments end at {end} m"));
+        }
+        Ok(())
     }
 
     /// Checks every value; the error names the field and the value.
@@ -243,12 +312,20 @@ impl RotorConfig {
                 ));
             }
             finite(&format!("shaft[{i}].axial_force"), s.axial_force)?;
-            if s.elements == 0 {
-                return Err(format!("shaft[{i}].elements = 0: must be at least 1"));
+            match (s.elements, &self.node_x) {
+                (Some(0), _) => return Err(format!("shaft[{i}].elements = 0: must be at least 1")),
+                (None, None) => return Err(format!("shaft[{i}].elements: missing (the number of elements of the segment; or give node_x)")),
+                _ => {}
             }
             if !self.materials.iter().any(|m| m.name == s.material) {
                 return Err(format!("shaft[{i}].material = \"{}\": no such material", s.material));
             }
+        }
+        if let Some(x) = &self.node_x {
+            if self.shaft.is_empty() {
+                return Err("node_x: given without shaft segments".into());
+            }
+            self.validate_node_positions(x)?;
         }
         let nodes = self.node_count();
         let node_ok = |field: String, node: usize| -> Result<(), String> {

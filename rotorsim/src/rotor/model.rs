@@ -103,11 +103,14 @@ impl RotorModel {
         let mut total_mass = 0.0;
         let mut base_influence: [Vec<f64>; 4] = std::array::from_fn(|_| vec![0.0; n]);
         let mut element = 0;
-        for segment in &config.shaft {
+        if let Some(x) = &config.node_x {
+            node_x[0] = x[0];
+        }
+        for (segment_index, l) in config.elements() {
+            let segment = &config.shaft[segment_index];
             let material = config.materials.iter().find(|m| m.name == segment.material).expect("validated");
-            let l = segment.length / segment.elements as f64;
             let beam = BeamElement::new(segment, material, l, config.theory, config.shear_factor);
-            for _ in 0..segment.elements {
+            {
                 let (a, b) = (DOFS_PER_NODE * element, DOFS_PER_NODE * (element + 1));
                 let z = [a + RZ, a + PSI_Z, b + RZ, b + PSI_Z];
                 let y = [a + RY, a + PSI_Y, b + RY, b + PSI_Y];
