@@ -1,6 +1,6 @@
 //! Figures of the models, drawn from the library's own functions.
 
-use crate::plot::{write_svg, Panel, Series, COLORS};
+use crate::plot::{write_figure, Panel, Series, COLORS};
 use rotorsim::amb::{AmbParameters, ForceLaw};
 use std::path::Path;
 
@@ -48,7 +48,7 @@ pub fn amb_characteristics(out: &Path) -> Result<(), String> {
             series: curve(&|p, r| force(p, 0.0, r), -clearance, clearance, 1e3),
         },
     ];
-    write_svg(out, &panels)?;
+    write_figure(out, &panels)?;
     eprintln!("wrote {}", out.display());
     Ok(())
 }

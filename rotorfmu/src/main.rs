@@ -27,7 +27,7 @@ usage:
       Response of the thesis bearing (Table 2.2), computed by the library directly. CSV columns
       h,i_z,i_y,rz,ry: each row's inputs are held over a step of h seconds. Prints step,Fz,Fy:
       row 0 is the equilibrium with the first inputs, row k the force after step k.
-  rotorfmu campbell <rotor.toml> --speeds START:STOP:N [--modes M] [--csv FILE] [--plot FILE.svg]
+  rotorfmu campbell <rotor.toml> --speeds START:STOP:N [--modes M] [--csv FILE] [--plot FILE.svg|FILE.png]
       Campbell diagram: damped frequencies, damping ratios and whirl of the first M modes
       (default 8) at N speeds [rad/s], modes tracked across speeds. CSV columns
       omega_rad_s,mode,freq_hz,damping_ratio,whirl (stdout without --csv).
@@ -35,10 +35,10 @@ usage:
       Table of frequencies, damping and whirl at one speed; --shapes adds the r_z, r_y
       amplitude of each mode at every node.
   rotorfmu frf <rotor.toml> --from STATION --to STATION [--speed OMEGA] [--freqs START:STOP:N]
-           [--csv FILE] [--plot FILE.svg]
+           [--csv FILE] [--plot FILE.svg|FILE.png]
       Receptance from a z force at one station to the z and y displacement at another
       (complex, per frequency in Hz), columns freq_hz,re_zz,im_zz,re_yz,im_yz,abs_zz,phase_zz_deg.
-  rotorfmu plot-amb <out.svg>
+  rotorfmu plot-amb <out.svg|out.png>
       Force-current and force-displacement characteristics of the thesis bearing: nonlinear
       (2.8), saturated (2.14) and linearised (2.10), as thesis Fig. 2.6.";
 

@@ -1,4 +1,5 @@
-//! SVG figures: the project's one plotting path (plotters, SVG backend, no fonts needed).
+//! Figures: the project's one plotting path. plotters draws SVG; a `.png` path rasterises that
+//! SVG with resvg (pure Rust) using the system's fonts, so both formats show the same figure.
 
 use plotters::prelude::*;
 use std::path::Path;
@@ -34,14 +35,56 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     ((x0, x1), (y0 - pad, y1 + pad))
 }
 
-/// Writes panels side by side into one SVG file.
-pub fn write_svg(path: &Path, panels: &[Panel]) -> Result<(), String> {
+/// Writes panels side by side into one figure: SVG, or PNG when the path ends in `.png`.
+pub fn write_figure(path: &Path, panels: &[Panel]) -> Result<(), String> {
+    let extension = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
+    let svg = render_svg(panels).map_err(|e| format!("{}: {e}", path.display()))?;
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
+    let bytes = match extension.as_deref() {
+        Some("svg") => svg.into_bytes(),
+        Some("png") => rasterise(&svg).map_err(|e| format!("{}: {e}", path.display()))?,
+        _ => return Err(format!("{}: the plot file must end in .svg or .png", path.display())),
+    };
+    std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// PNG of an SVG at twice its size (sharp on high-density screens).
+fn rasterise(svg: &str) -> Result<Vec<u8>, String> {
+    let mut options = resvg::usvg::Options::default();
+    options.fontdb_mut().load_system_fonts();
+    // The SVG asks for "sans-serif"; fontdb maps that to Arial, which Linux rarely has. Use the
+    // first of some common sans-serif families that is installed, else any installed family.
+    let installed: Vec<String> = options.fontdb.faces().flat_map(|f| f.families.iter().map(|(name, _)| name.clone())).collect();
+    let preferred = ["DejaVu Sans", "Liberation Sans", "Noto Sans", "Arial", "Helvetica"];
+    let family = preferred
+        .iter()
+        .map(|p| p.to_string())
+        .find(|p| installed.contains(p))
+        .or_else(|| installed.first().cloned())
+        .ok_or("no system fonts found for the PNG's text (install fonts-dejavu-core, or write .svg)")?;
+    options.fontdb_mut().set_sans_serif_family(family.clone());
+    options.font_family = family;
+    let tree = resvg::usvg::Tree::from_str(svg, &options).map_err(|e| format!("rendering the SVG: {e}"))?;
+    let size = tree.size().to_int_size().scale_by(2.0).ok_or("figure too large")?;
+    let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height()).ok_or("figure too large")?;
+    resvg::render(&tree, resvg::tiny_skia::Transform::from_scale(2.0, 2.0), &mut pixmap.as_mut());
+    pixmap.encode_png().map_err(|e| format!("encoding the PNG: {e}"))
+}
+
+fn render_svg(panels: &[Panel]) -> Result<String, String> {
     let width = 520 * panels.len() as u32;
-    let root = SVGBackend::new(path, (width, 420)).into_drawing_area();
-    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, 420)).into_drawing_area();
+        draw(&root, panels)?;
+    }
+    Ok(svg)
+}
+
+fn draw(root: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, panels: &[Panel]) -> Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| e.to_string();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let areas = root.split_evenly((1, panels.len()));
     for (area, panel) in areas.iter().zip(panels) {

@@ -1,6 +1,6 @@
 //! Rotor analysis commands: `campbell`, `modes`, `frf`.
 
-use crate::plot::{write_svg, Panel, Series, COLORS};
+use crate::plot::{write_figure, Panel, Series, COLORS};
 use rotorsim::rotor::modal::{harmonic_response, ModalSolver, Whirl};
 use rotorsim::rotor::{c64, RotorConfig, RotorModel};
 use std::collections::HashMap;
@@ -108,7 +108,7 @@ pub fn campbell(path: &Path, options: &Options) -> Result<(), String> {
             y_label: "damped natural frequency [Hz]".into(),
             series,
         };
-        write_svg(&PathBuf::from(plot), &[panel])?;
+        write_figure(&PathBuf::from(plot), &[panel])?;
         eprintln!("wrote {plot}");
     }
     Ok(())
@@ -182,7 +182,7 @@ pub fn frf(path: &Path, options: &Options) -> Result<(), String> {
                 series: vec![Series { label: String::new(), points: phase, color: COLORS[1], dashed: false }],
             },
         ];
-        write_svg(&PathBuf::from(plot), &panels)?;
+        write_figure(&PathBuf::from(plot), &panels)?;
         eprintln!("wrote {plot}");
     }
     Ok(())

@@ -116,3 +116,32 @@ fn rotor_analysis_commands_run_and_refuse_bad_input_clearly() {
     assert!(stderr.contains("nowhere") && stderr.contains("disk, nde"), "{stderr}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--plot` writes SVG or PNG by the file's extension (the PNG at twice the SVG's size), and any
+/// other extension is refused and nothing is written.
+#[test]
+fn plots_are_written_as_svg_or_png() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let config = root.join("configs/ross-check.toml");
+    let dir = std::env::temp_dir().join(format!("rotorfmu-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for name in ["campbell.svg", "campbell.png"] {
+        let path = dir.join(name);
+        let out = rotorfmu(&["campbell", config.to_str().unwrap(), "--speeds", "0:600:4", "--csv", dir.join("c.csv").to_str().unwrap(), "--plot", path.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let bytes = std::fs::read(&path).unwrap();
+        if name.ends_with(".png") {
+            assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+            let (width, height) = (u32::from_be_bytes(bytes[16..20].try_into().unwrap()), u32::from_be_bytes(bytes[20..24].try_into().unwrap()));
+            assert_eq!((width, height), (1040, 840), "twice the 520 x 420 SVG");
+        } else {
+            let svg = String::from_utf8(bytes).unwrap();
+            assert!(svg.contains("<svg") && svg.contains("Campbell diagram"));
+        }
+    }
+    let bad = dir.join("campbell.jpg");
+    let out = rotorfmu(&["campbell", config.to_str().unwrap(), "--speeds", "0:600:4", "--plot", bad.to_str().unwrap()]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("must end in .svg or .png"));
+    assert!(!bad.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
