@@ -26,7 +26,6 @@
 use fmi2_export::{Decl, Model, ModelInfo, RealVar, StepError, TableBuilder, Values, VariableTable};
 use rotorsim::rotor::config::{Role, RotorConfig};
 use rotorsim::rotor::reduced::{ReducedRotor, Reduction, RotorStepper};
-use rotorsim::linalg::dot;
 use rotorsim::rotor::model::BASE_MOTION;
 use rotorsim::rotor::RotorModel;
 
@@ -66,6 +65,11 @@ pub struct RotorFmu {
     modal_force: Vec<f64>,
     unbalance: Vec<(f64, f64)>,
     backup: Vec<f64>,
+    /// Station shapes by mode: entry `k * 2S + 2 i (+1)` is the r_z (r_y) of station `i` in mode
+    /// `k`, so each mode's column over all stations is contiguous.
+    shapes_by_mode: Vec<f64>,
+    /// Scratch: station displacements then velocities (`[rz, ry]` per station).
+    motion: Vec<f64>,
 }
 
 impl std::fmt::Debug for RotorFmu {
@@ -85,12 +89,25 @@ fn describe_role(role: Role) -> &'static str {
 }
 
 impl RotorFmu {
-    fn write_outputs(&self, v: &mut Values) {
+    fn write_outputs(&mut self, v: &mut Values) {
         let housing = self.base.map(|b| v[b]);
         let (eta, rate) = self.stepper.state().split_at(self.stepper.rotor.modes);
-        for s in &self.stations {
-            let (z, y) = s.shape.split_at(eta.len());
-            let motion = [dot(z, eta), dot(y, eta), dot(z, rate), dot(y, rate)];
+        // All station displacements and velocities at once, mode by mode: each mode adds its
+        // shape column times its coordinate (contiguous, vectorised), instead of one short dot
+        // product per output.
+        let count = 2 * self.stations.len();
+        let (displacement, velocity) = self.motion.split_at_mut(count);
+        displacement.fill(0.0);
+        velocity.fill(0.0);
+        for (k, column) in self.shapes_by_mode.chunks_exact(count).enumerate() {
+            let (q, dq) = (eta[k], rate[k]);
+            for ((d, v), c) in displacement.iter_mut().zip(velocity.iter_mut()).zip(column) {
+                *d += c * q;
+                *v += c * dq;
+            }
+        }
+        for (i, s) in self.stations.iter().enumerate() {
+            let motion = [displacement[2 * i], displacement[2 * i + 1], velocity[2 * i], velocity[2 * i + 1]];
             for ((var, value), base) in s.outputs.iter().zip(motion).zip(housing) {
                 v[*var] = value - base;
             }
@@ -206,6 +223,14 @@ impl Model for RotorFmu {
         }
         let phi = t.real(Decl::output("phi", "Rotor angle, the integral of Omega from 0").unit("rad").initially_depends_on::<&str>(&[]));
         let unbalance = vec![(0.0, 0.0); disks.len()];
+        let count = 2 * io.len();
+        let mut shapes_by_mode = vec![0.0; modes * count];
+        for (i, s) in io.iter().enumerate() {
+            for k in 0..modes {
+                shapes_by_mode[k * count + 2 * i] = s.shape[k];
+                shapes_by_mode[k * count + 2 * i + 1] = s.shape[modes + k];
+            }
+        }
         Ok((
             t.build(),
             RotorFmu {
@@ -222,6 +247,8 @@ impl Model for RotorFmu {
                 modal_force: vec![0.0; modes],
                 unbalance,
                 backup: vec![0.0; 2 * modes],
+                shapes_by_mode,
+                motion: vec![0.0; 2 * count],
             },
         ))
     }

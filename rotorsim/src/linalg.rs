@@ -86,10 +86,24 @@ mod tests {
     }
 }
 
-/// Dot product with eight independent partial sums, so that the compiler can vectorise it
-/// (a single running sum fixes the order of the additions and cannot be).
+/// Dot product, the inner loop of every time step. Independent partial sums let the compiler
+/// vectorise it (a single running sum fixes the order of the additions). On x86-64 machines with
+/// AVX2 and FMA (detected at run time: the binaries target baseline x86-64, so FMUs load
+/// anywhere) a 4-wide fused multiply-add version runs instead; the two differ in rounding only.
 #[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU has the features the function is compiled for (checked above).
+            return unsafe { dot_avx2_fma(a, b) };
+        }
+    }
+    dot_portable(a, b)
+}
+
+#[inline]
+fn dot_portable(a: &[f64], b: &[f64]) -> f64 {
     let mut acc = [0.0; 8];
     let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
     let (ra, rb) = (ca.remainder(), cb.remainder());
@@ -100,4 +114,38 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     }
     let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
     acc.iter().sum::<f64>() + tail
+}
+
+/// Sixteen partial sums (four AVX registers) hide the fused multiply-add latency.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn dot_avx2_fma(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 16];
+    let (ca, cb) = (a.chunks_exact(16), b.chunks_exact(16));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for i in 0..16 {
+            acc[i] = x[i].mul_add(y[i], acc[i]);
+        }
+    }
+    let mut tail = 0.0;
+    for (x, y) in ra.iter().zip(rb) {
+        tail = x.mul_add(*y, tail);
+    }
+    acc.iter().sum::<f64>() + tail
+}
+
+#[cfg(test)]
+mod dot_tests {
+    /// Both versions against an exactly representable sum, at lengths around the chunk sizes.
+    #[test]
+    fn dot_versions_agree_with_the_exact_sum() {
+        for n in [0, 1, 7, 8, 9, 15, 16, 17, 40, 100, 101] {
+            let a: Vec<f64> = (0..n).map(|i| (i % 7) as f64 - 3.0).collect();
+            let b: Vec<f64> = (0..n).map(|i| 0.5 * (i % 5) as f64).collect();
+            let exact: f64 = (0..n).map(|i| a[i] * b[i]).sum();
+            assert_eq!(super::dot(&a, &b), exact, "n = {n}");
+            assert_eq!(super::dot_portable(&a, &b), exact, "n = {n}");
+        }
+    }
 }

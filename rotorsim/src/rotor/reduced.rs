@@ -388,16 +388,16 @@ impl RotorStepper {
         let rotating = c64::new(omega * omega, -omega_dot) * c64::new(self.angle.cos(), self.angle.sin());
         self.input[..s].copy_from_slice(&self.state);
         self.input[s..s + n].copy_from_slice(modal_force);
-        for k in 0..n {
-            let mut q = c64::new(0.0, 0.0);
-            for (d, &(me, phase)) in unbalance.iter().enumerate() {
-                if me != 0.0 {
-                    q += self.rotor.unbalance_shapes[d][k] * c64::new(me * phase.cos(), me * phase.sin());
+        self.input[s + n..].fill(0.0);
+        for (d, &(me, phase)) in unbalance.iter().enumerate() {
+            if me != 0.0 {
+                let q = c64::new(me * phase.cos(), me * phase.sin()) * rotating;
+                for (k, &shape) in self.rotor.unbalance_shapes[d].iter().enumerate() {
+                    let force = shape * q;
+                    self.input[s + n + k] += force.re;
+                    self.input[s + 2 * n + k] += force.im;
                 }
             }
-            let q = q * rotating;
-            self.input[s + n + k] = q.re;
-            self.input[s + 2 * n + k] = q.im;
         }
         let width = s + 3 * n;
         if use_table {
