@@ -1,0 +1,195 @@
+//! The `controller` FMU: a rotor-bearing controller from a controller description (SPEC.md
+//! sections 2, 5, 7, 8). A thin mapping of ports onto [`rotorsim::controller::Controller`],
+//! where the laws, the sampling and the limits live.
+//!
+//! Ports: inputs `<sensor>.rz`, `<sensor>.ry` [m] for every configured sensor, `Omega` [rad/s]
+//! for a scheduled (LPV) controller, `integrator_on` (Boolean) when a PD law has an integrator;
+//! outputs `<actuator>.i_z`, `<actuator>.i_y` [A], the control currents of bearing axes 1 and 2
+//! (the AMB FMU's inputs). A sampled controller's outputs are held samples: no direct
+//! feedthrough. A continuous one with a direct term `D` declares exactly the sensors each
+//! output depends on.
+
+use fmi2_export::{BooleanVar, Decl, Model, ModelInfo, RealVar, StepError, TableBuilder, Values, VariableTable};
+use rotorsim::controller::{Controller, ControllerConfig};
+
+pub struct ControllerFmu {
+    controller: Controller,
+    sensors: Vec<(RealVar, RealVar)>,
+    omega: Option<RealVar>,
+    integrator_on: Option<BooleanVar>,
+    currents: Vec<RealVar>,
+    /// Scratch: the sensor displacements of the present input.
+    displacements: Vec<[f64; 2]>,
+}
+
+impl std::fmt::Debug for ControllerFmu {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "ControllerFmu({} sensors, {} currents)", self.sensors.len(), self.currents.len())
+    }
+}
+
+impl ControllerFmu {
+    fn read_inputs(&mut self, v: &Values) -> Result<(f64, bool), String> {
+        for (slot, (rz, ry)) in self.displacements.iter_mut().zip(&self.sensors) {
+            *slot = [v[*rz], v[*ry]];
+        }
+        self.controller.set_input(&self.displacements);
+        let omega = self.omega.map_or(0.0, |w| v[w]);
+        Ok((omega, self.integrator_on.is_none_or(|b| v[b])))
+    }
+
+    fn write_outputs(&self, v: &mut Values) {
+        for (var, value) in self.currents.iter().zip(self.controller.output()) {
+            v[*var] = *value;
+        }
+    }
+}
+
+impl Model for ControllerFmu {
+    type Config = ControllerConfig;
+    const MODEL_IDENTIFIER: &'static str = "controller";
+
+    fn info(config: &ControllerConfig) -> ModelInfo {
+        let law = if !config.pd.is_empty() {
+            "decentralised PD"
+        } else if config.lpv.is_some() {
+            "gain-scheduled (LPV) state-space"
+        } else {
+            "state-space"
+        };
+        let timing = match config.sample_rate {
+            Some(rate) => format!("sampled at {rate} Hz (zero-order hold)"),
+            None => "continuous, integrated exactly over each step".to_string(),
+        };
+        ModelInfo {
+            model_name: "Rotor-bearing controller".into(),
+            model_identifier: Self::MODEL_IDENTIFIER,
+            description: format!(
+                "Magnetic-bearing controller, {law}, {timing}. Inputs: sensor displacements (station frame, relative to the \
+                 housing), rotated into the sensor axes; outputs: control currents of the bearing axes, as the amb FMU takes them."
+            ),
+            version: env!("CARGO_PKG_VERSION"),
+            default_step: 1.0 / 8192.0,
+            default_stop: 1.0,
+            description_digest: None,
+        }
+    }
+
+    fn declare(config: &ControllerConfig) -> Result<(VariableTable, Self), String> {
+        let controller = Controller::new(config)?;
+        let mut t = TableBuilder::new();
+        let mut sensors = Vec::new();
+        for s in &controller.sensors {
+            let input = |t: &mut TableBuilder, q: &str| {
+                t.real(
+                    Decl::input(&format!("{}.{q}", s.name), &format!("Rotor displacement along {} at sensor {} (station frame, relative to the housing)", &q[1..], s.name))
+                        .unit("m")
+                        .display("um")
+                        .start(0.0),
+                )
+            };
+            sensors.push((input(&mut t, "rz"), input(&mut t, "ry")));
+        }
+        let omega = controller
+            .uses_speed
+            .then(|| t.real(Decl::input("Omega", "Rotor speed, the scheduling parameter").unit("rad/s").display("rpm").start(0.0)));
+        let integrator_on = controller.has_integrator.then(|| {
+            t.boolean(Decl::input("integrator_on", "Integral action on (true) or held (false)").discrete().start(true))
+        });
+        let mut currents = Vec::new();
+        for (i, a) in controller.actuators.iter().enumerate() {
+            for (axis, q) in ["i_z", "i_y"].iter().enumerate() {
+                let r = 2 * i + axis;
+                let mut depends: Vec<String> = controller
+                    .sensors
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| controller.direct[r][*k])
+                    .flat_map(|(_, s)| [format!("{}.rz", s.name), format!("{}.ry", s.name)])
+                    .collect();
+                if controller.uses_speed && !depends.is_empty() {
+                    depends.push("Omega".into());
+                }
+                let depends: Vec<&str> = depends.iter().map(String::as_str).collect();
+                // A sampled output is a held sample: it follows the inputs only at the first
+                // sample, taken in Initialization Mode.
+                let while_stepping: &[&str] = if controller.feedthrough { &depends } else { &[] };
+                let limit = a.i_max.map_or(String::new(), |l| format!(", limited to +-{l} A"));
+                currents.push(
+                    t.real(
+                        Decl::output(&format!("{}.{q}", a.name), &format!("Control current of bearing axis {} at {}{limit}", axis + 1, a.name))
+                            .unit("A")
+                            .feedthrough(while_stepping)
+                            .initially_depends_on(&depends),
+                    ),
+                );
+            }
+        }
+        let displacements = vec![[0.0; 2]; sensors.len()];
+        Ok((t.build(), ControllerFmu { controller, sensors, omega, integrator_on, currents, displacements }))
+    }
+
+    fn initialize(&mut self, v: &mut Values) -> Result<(), String> {
+        let (omega, integrate) = self.read_inputs(v)?;
+        self.controller.initialize(omega, integrate);
+        self.write_outputs(v);
+        Ok(())
+    }
+
+    fn update_outputs(&mut self, v: &mut Values) -> Result<(), String> {
+        if self.controller.feedthrough {
+            let (omega, _) = self.read_inputs(v)?;
+            self.controller.refresh_output(omega);
+            self.write_outputs(v);
+        }
+        Ok(())
+    }
+
+    fn do_step(&mut self, v: &mut Values, time: f64, step: f64) -> Result<(), StepError> {
+        let (omega, integrate) = self.read_inputs(v).map_err(StepError::Error)?;
+        self.controller.step(time, step, omega, integrate);
+        if !self.controller.output().iter().all(|x| x.is_finite()) {
+            return Err(StepError::Error("the controller output is no longer finite".into()));
+        }
+        self.write_outputs(v);
+        Ok(())
+    }
+
+    fn state_len(&self) -> usize {
+        self.controller.state_len()
+    }
+
+    fn save_state(&self, out: &mut [f64]) {
+        self.controller.save_state(out);
+    }
+
+    fn restore_state(&mut self, _: &Values, state: &[f64]) -> Result<(), String> {
+        self.controller.restore_state(state)
+    }
+}
+
+fmi2_export::export_fmu!(crate::ControllerFmu);
+
+#[cfg(test)]
+mod golden {
+    use super::ControllerFmu;
+    use fmi2_export::instance::define;
+    use std::path::Path;
+
+    /// The reviewed golden modelDescription of the default controller FMUs; regenerate with
+    /// `scripts/update-golden` after reviewing the diff.
+    #[test]
+    fn model_descriptions_equal_the_golden_files() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        for (config, golden) in [("configs/rig-pd-controller.toml", "modelDescription/rig_pd.xml")] {
+            let description = std::fs::read_to_string(root.join(config)).unwrap();
+            let (definition, _) = define::<ControllerFmu>(Some(&description)).unwrap();
+            let expected = std::fs::read_to_string(root.join(golden)).unwrap();
+            if definition.xml != expected {
+                let fresh = root.join("target").join(Path::new(golden).file_name().unwrap()).with_extension("xml.new");
+                std::fs::write(&fresh, &definition.xml).unwrap();
+                panic!("{golden} differs from the generated XML; see `diff {golden} {}`", fresh.display());
+            }
+        }
+    }
+}

@@ -1,0 +1,301 @@
+//! The runtime controllers (rotorsim::controller) against independent difference equations, the
+//! sampling rule, LPV scheduling, anti-windup, bad descriptions, and the sign of the PD law in
+//! closed loop with the magnetic bearing (SPEC 5: test the sign by simulation).
+
+use rotorsim::amb::{Amb, AmbParameters, ForceLaw};
+use rotorsim::controller::{schedule, Controller, ControllerConfig};
+use rotorsim::rotor::reduced::{ReducedRotor, Reduction, RotorStepper};
+use rotorsim::rotor::{RotorConfig, RotorModel};
+
+fn controller(text: &str) -> Controller {
+    let table: toml::Table = toml::from_str(text).unwrap();
+    let config: ControllerConfig = table["model"].clone().try_into().unwrap();
+    Controller::new(&config).unwrap()
+}
+
+fn error(text: &str) -> String {
+    let table: toml::Table = toml::from_str(text).unwrap();
+    match table["model"].clone().try_into::<ControllerConfig>() {
+        Ok(config) => Controller::new(&config).unwrap_err(),
+        Err(e) => e.to_string(),
+    }
+}
+
+const PD: &str = r#"
+[model]
+sample_rate = 8192.0
+[[model.sensors]]
+name = "s5"
+axis_angle = 0.3
+[[model.actuators]]
+name = "amb_de"
+[[model.pd]]
+actuator = "amb_de"
+sensor = "s5"
+k_p = 6000.0
+k_d = 6.0
+tau = 8.0e-5
+"#;
+
+/// Pseudo-random displacements (a small LCG, reproducible).
+fn inputs(n: usize) -> Vec<[f64; 2]> {
+    let mut seed: u64 = 12345;
+    let mut next = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 1e-4
+    };
+    (0..n).map(|_| [next(), next()]).collect()
+}
+
+/// The sampled PD equals its difference equation written out by hand: per axis, the filter
+/// `tau x' = r - x` under zero-order hold gives `x+ = e^{-Ts/tau} x + (1 - e^{-Ts/tau}) r`, and
+/// `i = k_d (x - r) / tau - k_p r`. The library's exponential is a Pade approximant, hence 1e-12.
+#[test]
+fn sampled_pd_is_its_difference_equation() {
+    let mut c = controller(PD);
+    let ts = 1.0 / 8192.0;
+    let (k_p, k_d, tau, angle): (f64, f64, f64, f64) = (6000.0, 6.0, 8e-5, 0.3);
+    let phi = (-ts / tau).exp();
+    let u = inputs(2000);
+    c.set_input(&[u[0]]);
+    c.initialize(0.0, true);
+    let mut x = [0.0; 2];
+    let axes = |[z, y]: [f64; 2]| [angle.cos() * z + angle.sin() * y, -angle.sin() * z + angle.cos() * y];
+    // Sample 0 at initialisation.
+    let r = axes(u[0]);
+    let mut expected: Vec<[f64; 2]> = vec![[0.0; 2]];
+    for a in 0..2 {
+        expected[0][a] = k_d * (x[a] - r[a]) / tau - k_p * r[a];
+        x[a] = phi * x[a] + (1.0 - phi) * r[a];
+    }
+    let mut got = vec![[c.output()[0], c.output()[1]]];
+    for (k, d) in u.iter().enumerate().skip(1) {
+        c.set_input(&[*d]);
+        c.step((k - 1) as f64 * ts, ts, 0.0, true);
+        got.push([c.output()[0], c.output()[1]]);
+        let r = axes(*d);
+        let mut y = [0.0; 2];
+        for a in 0..2 {
+            y[a] = k_d * (x[a] - r[a]) / tau - k_p * r[a];
+            x[a] = phi * x[a] + (1.0 - phi) * r[a];
+        }
+        expected.push(y);
+    }
+    let scale = expected.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (k, (g, e)) in got.iter().zip(&expected).enumerate() {
+        for a in 0..2 {
+            assert!((g[a] - e[a]).abs() <= 1e-12 * scale, "sample {k}, axis {a}: {} against {}", g[a], e[a]);
+        }
+    }
+}
+
+/// A communication step of 3.3 sample periods: the controller still samples at k Ts (with the
+/// input held over each communication step) and reports the last sample. Reference: the same
+/// controller stepped one period at a time, with the input changed only at communication points.
+#[test]
+fn samples_at_its_own_instants_when_the_rate_does_not_divide_the_step() {
+    let ts = 1.0 / 8192.0;
+    let h = 3.3 * ts;
+    let u = inputs(300);
+    let mut coarse = controller(PD);
+    let mut fine = controller(PD);
+    for c in [&mut coarse, &mut fine] {
+        c.set_input(&[u[0]]);
+        c.initialize(0.0, true);
+    }
+    let mut fine_time = 0.0;
+    let mut fine_samples = 0usize;
+    for (j, d) in u.iter().enumerate() {
+        let (t0, t1) = (j as f64 * h, (j + 1) as f64 * h);
+        coarse.set_input(&[*d]);
+        coarse.step(t0, h, 0.0, true);
+        // Samples k Ts in (t0, t1] with this input.
+        fine.set_input(&[*d]);
+        while ((fine_samples + 1) as f64 * ts) <= t1 + 1e-9 * ts {
+            fine.step(fine_time, ts, 0.0, true);
+            fine_time += ts;
+            fine_samples += 1;
+        }
+        assert_eq!(coarse.output(), fine.output(), "communication point {j} (t = {t1})");
+    }
+    assert_eq!(fine_samples, (300.0 * 3.3f64).floor() as usize);
+}
+
+fn lpv(speeds: [f64; 2]) -> String {
+    format!(
+        r#"
+[model]
+sample_rate = 4096.0
+[[model.sensors]]
+name = "s"
+axis_angle = 0.0
+[[model.actuators]]
+name = "a"
+[model.lpv]
+speeds = [{}, {}]
+[[model.lpv.vertices]]
+A = [[-100.0, 20.0], [0.0, -300.0]]
+B = [[1.0, 0.0], [0.0, 2.0]]
+C = [[5.0, 1.0], [0.0, 3.0]]
+D = [[0.1, 0.0], [0.0, 0.2]]
+[[model.lpv.vertices]]
+A = [[-150.0, -40.0], [10.0, -200.0]]
+B = [[2.0, 1.0], [0.0, 1.0]]
+C = [[1.0, 0.0], [2.0, 1.0]]
+D = [[0.0, 0.3], [0.0, 0.0]]
+"#,
+        speeds[0], speeds[1]
+    )
+}
+
+fn vertex(index: usize) -> String {
+    let text = lpv([0.0, 600.0]);
+    let start = text.find("[[model.lpv.vertices]]").unwrap();
+    let blocks: Vec<&str> = text[start..].split("[[model.lpv.vertices]]").filter(|b| !b.trim().is_empty()).collect();
+    format!("{}[model.state_space]{}", &text[..text.find("[model.lpv]").unwrap()], blocks[index])
+}
+
+fn run(c: &mut Controller, omega: f64) -> Vec<f64> {
+    let u = inputs(200);
+    c.set_input(&[u[0]]);
+    c.initialize(omega, true);
+    let mut out = c.output().to_vec();
+    for (k, d) in u.iter().enumerate().skip(1) {
+        c.set_input(&[*d]);
+        c.step((k - 1) as f64 / 4096.0, 1.0 / 4096.0, omega, true);
+        out.extend_from_slice(c.output());
+    }
+    out
+}
+
+/// At a vertex speed the LPV controller is that vertex (same discretisation, bit for bit); in
+/// between, its state update and output are the convex combination (3.41) of the neighbours'.
+#[test]
+fn lpv_equals_the_vertex_controllers_at_the_vertices() {
+    for (index, omega) in [(0, 0.0), (1, 600.0)] {
+        let scheduled = run(&mut controller(&lpv([0.0, 600.0])), omega);
+        let fixed = run(&mut controller(&vertex(index)), omega);
+        assert_eq!(scheduled, fixed, "vertex {index}");
+    }
+    // Clamped outside the range.
+    assert_eq!(run(&mut controller(&lpv([0.0, 600.0])), 900.0), run(&mut controller(&vertex(1)), 0.0));
+    assert_eq!(schedule(&[0.0, 600.0], 150.0), (0, 0.25));
+    assert_eq!(schedule(&[0.0, 200.0, 600.0], 400.0), (1, 0.5));
+}
+
+/// PD with an integrator and a current limit, constant error: the integral grows as k_i e t
+/// while the current is free, and stops once the current sits at the limit (clamping), so the
+/// current leaves the limit as soon as the error reverses.
+#[test]
+fn integrator_winds_up_only_below_the_current_limit() {
+    let text = PD.replace("tau = 8.0e-5", "tau = 8.0e-5\nk_i = 2.0e5").replace("name = \"amb_de\"\n", "name = \"amb_de\"\ni_max = 2.0\n");
+    let mut c = controller(&text.replace("axis_angle = 0.3", "axis_angle = 0.0"));
+    let e = 1e-5; // k_p e = 0.06 A; the integral adds k_i e = 2 A/s
+    c.set_input(&[[e, 0.0]]);
+    c.initialize(0.0, true);
+    let ts = 1.0 / 8192.0;
+    let mut t = 0.0;
+    let p = -(6000.0 * e);
+    while t < 0.5 {
+        c.step(t, ts, 0.0, true);
+        t += ts;
+    }
+    // Free: i = -k_p e - k_i e t (filter settled), to the Euler sum of the integral.
+    let expected = p - 2.0e5 * e * (0.5 + ts);
+    assert!((c.output()[0] - expected).abs() < 1e-3, "{} against {expected}", c.output()[0]);
+    while t < 2.0 {
+        c.step(t, ts, 0.0, true);
+        t += ts;
+    }
+    assert_eq!(c.output()[0], -2.0, "at the limit");
+    // Error reversed: the current leaves the limit at once (the integral did not keep growing).
+    c.set_input(&[[-e, 0.0]]);
+    for _ in 0..4 {
+        c.step(t, ts, 0.0, true);
+        t += ts;
+    }
+    assert!(c.output()[0] > -2.0 + 0.1, "{}", c.output()[0]);
+    // Disabled: the integral holds (once the derivative filter has settled after the reversal).
+    for _ in 0..100 {
+        c.step(t, ts, 0.0, false);
+        t += ts;
+    }
+    let before = c.output()[0];
+    for _ in 0..100 {
+        c.step(t, ts, 0.0, false);
+        t += ts;
+    }
+    assert!((c.output()[0] - before).abs() < 1e-9, "{} then {}", before, c.output()[0]);
+}
+
+#[test]
+fn bad_descriptions_are_refused_naming_the_field() {
+    let cases = [
+        (PD.replace("sample_rate = 8192.0", "sample_rate = -1.0"), "sample_rate = -1"),
+        (PD.replace("tau = 8.0e-5", "tau = 0.0"), "pd[0].tau = 0"),
+        (PD.replace("sensor = \"s5\"", "sensor = \"s6\""), "pd[0].sensor = \"s6\": no such sensor"),
+        (PD.replace("actuator = \"amb_de\"", "actuator = \"amb\""), "pd[0].actuator = \"amb\": no such actuator"),
+        (PD.replace("k_p = 6000.0", "k_p = nan"), "pd[0].k_p = NaN"),
+        (PD.replace("name = \"s5\"", "name = \"5s\"").replace("sensor = \"s5\"", "sensor = \"5s\""), "sensors[0].name = \"5s\""),
+        (PD.replace("k_d = 6.0", "k_d = 6.0\ngain = 1.0"), "unknown field `gain`"),
+        (vertex(0).replace("B = [[1.0, 0.0], [0.0, 2.0]]", "B = [[1.0], [0.0]]"), "state_space.B[0]: 1 columns, expected 2"),
+        (vertex(0).replace("sample_rate = 4096.0\n", "").replace("D = [[0.1", "domain = \"discrete\"\nD = [[0.1"), "needs sample_rate"),
+        (lpv([600.0, 0.0]), "lpv.speeds[1] = 0: speeds must be finite and ascending"),
+        (lpv([0.0, 600.0]).replace("sample_rate = 4096.0\n", ""), "lpv: a scheduled controller needs sample_rate"),
+        (format!("{PD}\n[model.state_space]\nA = []\nB = []\nC = [[], []]\nD = [[0.0, 0.0], [0.0, 0.0]]\n"), "exactly one control law"),
+    ];
+    for (text, expected) in cases {
+        let err = error(&text);
+        assert!(err.contains(expected), "expected '{expected}' in: {err}");
+    }
+}
+
+/// The sign of the PD law (SPEC 5), in closed loop: a 50 kg point mass held only by the
+/// linearised thesis bearing (no gravity current) under the rig PD gains for k_MB = 1 MN/m. A
+/// 100 N force along z must settle at 100 N / k_MB = 0.1 mm, and the free response must decay.
+/// With the wrong sign the loop diverges within milliseconds.
+#[test]
+fn pd_in_closed_loop_with_the_bearing_gives_the_designed_stiffness() {
+    let params = AmbParameters { force_law: ForceLaw::Linearised, saturate: false, i_g: 0.0, ..AmbParameters::thesis() };
+    let (k_i, k_s) = (params.k_i(), params.k_s());
+    let (k_mb, d_mb) = (1.0e6, 1400.0);
+    let text = PD
+        .replace("axis_angle = 0.3", &format!("axis_angle = {}", params.axis_angle))
+        .replace("k_p = 6000.0", &format!("k_p = {}", (k_mb + k_s) / k_i))
+        .replace("k_d = 6.0", &format!("k_d = {}", d_mb / k_i))
+        .replace("tau = 8.0e-5", "tau = 2.0e-5");
+    let mut c = controller(&text);
+    let mut amb = Amb::new(params).unwrap();
+    let mass = "[model]\n[[model.disks]]\nname = \"disk\"\nnode = 1\nmass = 50.0\nId = 0.0\nIp = 0.0\n[[model.stations]]\nname = \"disk\"\nnode = 1\nrole = \"disk\"\n";
+    let model = RotorModel::assemble(&RotorConfig::from_toml(mass).unwrap()).unwrap();
+    let dof = model.station("disk").unwrap();
+    let mut rotor = RotorStepper::new(ReducedRotor::new(&model, Reduction::Modes(2)).unwrap());
+    let h = 1.0 / 8192.0;
+    c.set_input(&[[0.0, 0.0]]);
+    c.initialize(0.0, true);
+    let mut force = vec![0.0; 2];
+    let mut peak: f64 = 0.0;
+    let mut late_peak: f64 = 0.0;
+    for k in 0..(2.0 / h) as usize {
+        let (rz, _) = rotor.dof_motion(dof.rz);
+        let (ry, _) = rotor.dof_motion(dof.ry);
+        let currents = [c.output()[0], c.output()[1]];
+        amb.step(currents, [rz, ry], h).unwrap();
+        let [fz, fy] = amb.force_on_rotor();
+        force.iter_mut().for_each(|f| *f = 0.0);
+        rotor.add_force(dof.rz, fz + 100.0, &mut force);
+        rotor.add_force(dof.ry, fy, &mut force);
+        rotor.step(0.0, 0.0, h, &force, &[]);
+        c.set_input(&[[rz, ry]]);
+        c.step(k as f64 * h, h, 0.0, true);
+        peak = peak.max(rz.abs());
+        if k as f64 * h > 1.5 {
+            late_peak = late_peak.max((rz - 1e-4).abs());
+        }
+    }
+    let (rz, _) = rotor.dof_motion(dof.rz);
+    let (ry, _) = rotor.dof_motion(dof.ry);
+    assert!((rz - 1e-4).abs() < 1e-4 * 1e-3, "static deflection {rz:e} m, designed 1e-4 m");
+    assert!(ry.abs() < 1e-9, "no motion across the force: {ry:e}");
+    assert!(peak < 2.5e-4 && late_peak < 1e-7, "peak {peak:e}, late oscillation {late_peak:e}");
+}
