@@ -8,6 +8,7 @@
 //! in the positive coordinate direction.
 
 pub mod amb;
+pub mod contact;
 pub mod filter;
 pub mod linalg;
 pub mod rotor;
