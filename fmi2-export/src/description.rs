@@ -452,6 +452,28 @@ fn html_escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
+/// The Behaviour line on direct feedthrough, from the outputs' ModelStructure dependencies.
+fn feedthrough_html(table: &VariableTable) -> String {
+    let direct: Vec<String> = table
+        .variables()
+        .iter()
+        .filter(|v| v.causality == Causality::Output && !v.step_dependencies.is_empty())
+        .map(|v| {
+            let inputs: Vec<String> = v.step_dependencies.iter().map(|d| format!("<code>{}</code>", html_escape(d))).collect();
+            format!("<code>{}</code> on {}", html_escape(&v.name), inputs.join(", "))
+        })
+        .collect();
+    if direct.is_empty() {
+        "Outputs depend on the internal state only (no direct feedthrough): ModelStructure lists no output dependencies.".into()
+    } else {
+        format!(
+            "Direct feedthrough (an algebraic map; a set input changes these outputs at once, and masters must order or iterate \
+             the loop through them): {}.",
+            direct.join("; ")
+        )
+    }
+}
+
 /// documentation/index.html: the interface of this FMU, one row per variable.
 pub fn documentation_html(info: &ModelInfo, table: &VariableTable, guid: &str) -> String {
     let mut rows = String::new();
@@ -491,7 +513,7 @@ Forces are those acting on the rotor, positive along the coordinate axes; all va
 <h2>Behaviour</h2>
 <ul>
 <li>Inputs are held constant over each communication step (zero-order hold).</li>
-<li>Outputs depend on the internal state only (no direct feedthrough) unless the Outputs section of the ModelStructure lists dependencies.</li>
+<li>{feedthrough}</li>
 <li>Invalid values are refused with <code>fmi2Error</code> and a log message; the instance keeps its last valid state.</li>
 <li>The FMU state can be saved, restored and serialized (<code>fmi2GetFMUstate</code>, <code>fmi2SerializeFMUstate</code>).</li>
 </ul>
@@ -500,6 +522,7 @@ Forces are those acting on the rotor, positive along the coordinate axes; all va
 "#,
         name = html_escape(&info.model_name),
         description = html_escape(&info.description),
+        feedthrough = feedthrough_html(table),
         id = info.model_identifier,
         tool = GENERATION_TOOL,
     )

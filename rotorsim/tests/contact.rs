@@ -292,3 +292,34 @@ fn invalid_parameters_are_rejected_naming_the_field_and_value() {
     assert!(err.contains("NaN"), "{err}");
     assert!(contact.force([0.0, 0.0], [0.0, 0.0], f64::INFINITY).is_err());
 }
+
+/// Figures for the communication-step requirement of docs/CONTACT.md. Explicit coupling of a
+/// contact stiffness k_c to a rotor is stable only for h < 2 / omega_c, omega_c = sqrt(k_c /
+/// m_eff), with m_eff the apparent mass at the contact DOF: 1 / sum_i phi_i^2 over the
+/// mass-normalised modes the rotor model keeps (the rig FMU keeps 20), never less than the
+/// full model's 1 / (M^-1)_jj (truncation removes positive terms) and, for this flexible end,
+/// far below the 100 kg rotor. The disk system is a point mass, m = 50 kg.
+#[test]
+fn communication_step_figures() {
+    use rotorsim::rotor::modal::ModalSolver;
+    use rotorsim::rotor::{RotorConfig, RotorModel};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/rig.toml");
+    let model = RotorModel::assemble(&RotorConfig::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap()).unwrap();
+    let dof = model.station("nde").unwrap().rz;
+    let solver = ModalSolver::new(&model).unwrap();
+    let phi = solver.basis();
+    let apparent_mass = |modes: usize| 1.0 / (0..modes).map(|i| phi[(dof, i)] * phi[(dof, i)]).sum::<f64>();
+    let (m_reduced, m_full) = (apparent_mass(20), apparent_mass(phi.ncols()));
+    println!("rig node 15: apparent mass {m_reduced:.2} kg with 20 modes, {m_full:.2} kg with all {} DOF", phi.ncols());
+    assert!(m_full > 0.0 && m_full <= m_reduced && m_reduced < model.total_mass);
+
+    for (name, params, mass) in [("rig NDE", ContactParameters::rig_nde(), m_reduced), ("disk", ContactParameters::disk(), 50.0)] {
+        let contact = Contact::new(params).unwrap();
+        for u in [1e-6, 10e-6, 50e-6] {
+            let k = contact.stiffness(u);
+            let h_limit = 2.0 / (k / mass).sqrt();
+            println!("{name}: u = {u:e} m, F = {:.0} N, k_c = {k:.3e} N/m, 2/sqrt(k_c/m) = {h_limit:.3e} s", contact.elastic_force(u));
+            assert!(h_limit > 1e-5 && h_limit < 1e-3);
+        }
+    }
+}
