@@ -12,7 +12,6 @@ use std::sync::Mutex;
 type Component = *mut c_void;
 type State = *mut c_void;
 const OK: c_int = 0;
-const DISCARD: c_int = 2;
 const ERROR: c_int = 3;
 
 /// What the logger callback received; reached through componentEnvironment.
@@ -62,7 +61,8 @@ fn callbacks_logging_to(sink: &Sink) -> Callbacks {
 
 macro_rules! api {
     ($($name:ident : $ty:ty),* $(,)?) => {
-        #[allow(non_snake_case)]
+        // Every field is loaded so a missing symbol fails the load; not every test calls each one.
+        #[allow(non_snake_case, dead_code)]
         struct Api { _lib: libloading::Library, $($name: $ty),* }
         impl Api {
             #[allow(non_snake_case)]
