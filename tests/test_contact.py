@@ -40,7 +40,7 @@ def hysteretic_alpha(beta, v_impact):
     """alpha with int_{-beta v0}^{v0} x / (1 + alpha x) dx = 0 (impact energy balance)."""
     def balance(a):
         return math.log((1 + a) / (1 - beta * a)) - (1 + beta) * a
-    a = brentq(balance, 1.5 * (1 - beta) / 4, (1 - 1e-9) / beta, xtol=1e-16, rtol=4e-16)
+    a = brentq(balance, 1.5 * (1 - beta) / 4, (1 - 1e-9) / beta, xtol=1e-16, rtol=1e-15)
     return a / v_impact
 
 

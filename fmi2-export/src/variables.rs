@@ -440,6 +440,13 @@ impl TableBuilder {
             let needs_start = matches!(v.causality, Causality::Input | Causality::Parameter)
                 || matches!(v.initial, Some(Initial::Exact) | Some(Initial::Approx));
             assert!(!needs_start || v.start.is_some(), "variable '{}' needs a start value", v.name);
+            // FMI 2.0, 2.2.7: only Real variables may be continuous (fmpy refuses the XML).
+            assert!(
+                v.kind == Kind::Real || v.variability != Variability::Continuous,
+                "{} variable '{}' cannot be continuous: declare it discrete",
+                v.kind.as_str(),
+                v.name
+            );
             assert!(
                 v.initial != Some(Initial::Calculated) || v.start.is_none(),
                 "variable '{}' is calculated and must not have a start value",

@@ -189,6 +189,10 @@ fn model_structure_lists_feedthrough_and_initial_dependencies_exactly() {
     assert!(initial.contains("<Unknown index=\"3\" dependencies=\"1 2\"/>"), "{initial}");
     assert!(initial.contains("<Unknown index=\"4\" dependencies=\"\"/>"), "{initial}");
     assert!(xml.contains("causality=\"parameter\" variability=\"tunable\" initial=\"exact\""));
+    // The generated documentation names the same feedthrough.
+    let doc = fmi2_export::description::documentation_html(&definition.info, &definition.table, &definition.guid);
+    assert!(doc.contains("Direct feedthrough") && doc.contains("<code>y</code> on <code>u</code>"), "{doc}");
+    assert!(!doc.contains("<code>z</code> on"), "z depends on the state only");
 }
 
 #[test]

@@ -129,7 +129,9 @@ fn declare_table() -> (VariableTable, Vars) {
             .initially_depends_on(&knowns),
     );
     let in_contact = t.boolean(
+        // Boolean: FMI 2.0 allows `continuous` only for Reals.
         Decl::output("in_contact", "Journal beyond the clearance circle: |r - r^AJ| > s_c")
+            .discrete()
             .feedthrough(&["rz", "ry"])
             .initially_depends_on(&["clearance", "rz_AJ", "ry_AJ", "rz", "ry"]),
     );
