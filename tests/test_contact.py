@@ -39,7 +39,7 @@ DISK = dict(RIG, clearance=0.8e-3)
 def hysteretic_alpha(beta, v_impact):
     """alpha with int_{-beta v0}^{v0} x / (1 + alpha x) dx = 0 (impact energy balance)."""
     def balance(a):
-        return math.log((1 + a) / (1 - beta * a)) - (1 + beta) * a
+        return math.log1p(a) - math.log1p(-beta * a) - (1 + beta) * a
     a = brentq(balance, 1.5 * (1 - beta) / 4, (1 - 1e-9) / beta, xtol=1e-16, rtol=1e-15)
     return a / v_impact
 
@@ -77,17 +77,17 @@ def reference(rows, p):
     return np.array([o[:3] for o in out]), np.array([o[3] for o in out])
 
 
-def orbit(times, clearance):
+def orbit(times, clearance, duration=0.05):
     """An orbit whose radius crosses the clearance (+-30 um at 50 Hz) while whirling forward at
-    20 Hz, with the spin swept from -200 to +200 rad/s: every sign of slip, in and out of
-    contact."""
+    20 Hz, with the spin swept from -200 to +200 rad/s over `duration`: every sign of slip, in and
+    out of contact."""
     radius = clearance + 30e-6 * np.sin(2 * math.pi * 50 * times)
     angle = 2 * math.pi * 20 * times
     whirl = 0.2 * np.cos(2 * math.pi * 3 * times)
     return np.column_stack([
         radius * np.cos(angle), radius * np.sin(angle),
         -whirl * np.sin(angle), whirl * np.cos(angle),
-        -200.0 + 400.0 * times / times[-1],
+        -200.0 + 400.0 * times / duration,
     ])
 
 
@@ -135,9 +135,15 @@ def test_fmpy_simulation_equals_the_independent_reference(fmu, params):
                           output=["Fz", "Fy", "Fr", "in_contact", "alpha_c"] + INPUTS)
     assert len(result) == 5001
     held = np.column_stack([result[n] for n in INPUTS])
-    # The inputs reached the FMU: they follow the scripted orbit (fmpy interpolates the table).
-    np.testing.assert_allclose(held[1:], orbit(result["time"][1:], params["clearance"])[:, :], rtol=0, atol=2e-3 * np.abs(table_u).max(axis=0))
-    np.testing.assert_allclose(result["alpha_c"][-1], hysteretic_alpha(params["beta"], params["v_impact"]), rtol=1e-12)
+    # The inputs reached the FMU: row k+1 holds the inputs fmpy set at t_k, the scripted orbit
+    # linearly interpolated from the table (spacing 2.5e-5 s: error <= (2 pi 50 Hz 2.5e-5 s)^2/8
+    # = 7.7e-6 of the amplitude).
+    deviation = np.abs(held[1:] - orbit(result["time"][:-1], params["clearance"])) / np.abs(table_u).max(axis=0)
+    assert deviation.max() < 1e-5, deviation.max(axis=0)
+    # The balance is a small difference of O(a) terms (a = alpha v0 = 0.03): its slope at the
+    # root is a (1 - beta^2)/2 = 6e-4, so a rounding of ~1e-17 in it moves the root by ~2e-14,
+    # 1e-12 of a; two independent solutions agree to a few times that.
+    np.testing.assert_allclose(result["alpha_c"][-1], hysteretic_alpha(params["beta"], params["v_impact"]), rtol=1e-11)
 
     forces, in_contact = reference(held, params)
     outputs = np.column_stack([result["Fz"], result["Fy"], result["Fr"]])
