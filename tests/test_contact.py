@@ -67,7 +67,9 @@ def reference(rows, p):
             out.append((0.0, 0.0, 0.0, False))
             continue
         rate = vz * math.cos(theta) + vy * math.sin(theta)
-        fr = max(0.0, keogh_cole(u, p) * (1 + alpha * rate) + p["d_c"] * rate)
+        law = p.get("law", 1)
+        elastic = keogh_cole(u, p) if law == 1 else p["k_c"] * u if law == 2 else p["k_c"] * u ** p["n_c"]
+        fr = max(0.0, elastic * (1 + alpha * rate) + p["d_c"] * rate)
         v_rel = p["R_s"] * omega - vz * math.sin(theta) + vy * math.cos(theta)   # (2.19)
         ft = p["mu"] * fr * math.tanh(v_rel / p["v_eps"])             # (2.20), regularised
         # (2.21) is the force on the bearing; the rotor gets minus it.
@@ -155,6 +157,29 @@ def test_fmpy_simulation_equals_the_independent_reference(fmu, params):
     theta = np.arctan2(held[:, 1], held[:, 0])
     tangential = -result["Fz"] * np.sin(theta) + result["Fy"] * np.cos(theta)
     assert (tangential[in_contact] > 0).any() and (tangential[in_contact] < 0).any()
+
+
+@pytest.mark.parametrize("law", [
+    dict(law=2, k_c=2e9, d_c=3e4, beta=0.9, v_impact=0.05),
+    dict(law=3, k_c=3e11, n_c=1.5, d_c=0.0, beta=0.7, v_impact=0.2, mu=0.3, rz_AJ=-5e-6, ry_AJ=8e-6),
+], ids=["linear_viscous", "hunt_crossley_eccentric"])
+def test_penalty_laws_set_through_start_values_equal_the_reference(law):
+    from fmpy import simulate_fmu
+
+    params = dict(RIG, **law)
+    table_t = np.linspace(0.0, 0.05, 2001)
+    table_u = orbit(table_t, params["clearance"])
+    signal = np.zeros(len(table_t), dtype=[("time", float)] + [(n, float) for n in INPUTS])
+    signal["time"] = table_t
+    for j, name in enumerate(INPUTS):
+        signal[name] = table_u[:, j]
+    result = simulate_fmu(str(FMU), start_time=0.0, stop_time=0.05, output_interval=1e-5, input=signal,
+                          start_values=law, output=["Fz", "Fy", "Fr", "in_contact"] + INPUTS)
+    held = np.column_stack([result[n] for n in INPUTS])
+    forces, in_contact = reference(held, params)
+    np.testing.assert_array_equal(result["in_contact"], in_contact)
+    assert in_contact.any() and not in_contact.all()
+    np.testing.assert_allclose(np.column_stack([result["Fz"], result["Fy"], result["Fr"]]), forces, rtol=1e-10, atol=1e-6)
 
 
 def test_libcosim_runs_the_fmu_and_equals_the_reference():
