@@ -23,7 +23,7 @@
 //! # Radial force laws
 //! - [`RadialLaw::KeoghCole`]: the implicit line-contact relation (2.17) of Keogh and Cole,
 //!   `u = (2 F (1 - nu^2) / (pi E l)) [ln(2 pi E s_c l / (F (1 - nu^2))) - 1]`, solved for `F` by
-//!   a safeguarded Newton iteration ([`keogh_cole_force`]). The OCR of (2.17) is garbled; this
+//!   a safeguarded Newton iteration ([`KeoghCole::force`], [`keogh_cole_exponent`]). The OCR of (2.17) is garbled; this
 //!   is the form it shows, and it follows from Johnson's (*Contact Mechanics*, 1985, eq. 5.36)
 //!   approach of two elastic cylinders of one material, `u = (F (1-nu^2)/(pi E l)) (2 ln(4 R_1/b)
 //!   + 2 ln(4 R_2/b) - 2)`, with the Hertz half-width `b^2 = 8 F R_eff (1-nu^2)/(pi E l)` and the
@@ -229,7 +229,7 @@ impl KeoghCole {
         self.compliance * force * ((self.force_scale / force).ln() - 1.0)
     }
 
-    /// Radial force for penetration `u`: [`keogh_cole_force`] on the valid range; beyond
+    /// Radial force for penetration `u`: the Newton solution [`keogh_cole_exponent`] on the valid range; beyond
     /// [`penetration_limit`](Self::penetration_limit), where (2.17) has no solution (and the
     /// bodies would long have yielded), continued linearly with the secant stiffness `1/c` of the
     /// limit point so the force stays continuous and monotone.
@@ -293,11 +293,6 @@ pub fn keogh_cole_exponent(t: f64) -> f64 {
         l = next;
     }
     l
-}
-
-/// Solves (2.17) for the radial force at penetration `u = delta_r - s_c` (zero if `u <= 0`).
-pub fn keogh_cole_force(penetration: f64, clearance: f64, e_modulus: f64, poisson: f64, length: f64) -> f64 {
-    KeoghCole::new(e_modulus, poisson, length, clearance).force(penetration)
 }
 
 /// `alpha_c` [s/m] giving exactly the restitution `beta` at impact speed `v_impact`, for any
