@@ -110,7 +110,7 @@ def test_packed_model_description_is_the_reviewed_golden_file():
     assert xml == GOLDEN.read_text()
     with zipfile.ZipFile(FMU) as z:
         doc = z.read("documentation/index.html").decode()
-    assert "Direct feedthrough" in doc and "2/sqrt(k_c/m)" in doc
+    assert "Direct feedthrough" in doc and "2/omega_c" in doc and "exp(pi h omega_c / 4)" in doc
 
 
 def test_output_dependencies_list_the_inputs():

@@ -210,13 +210,17 @@ impl Model for ContactFmu {
                           by safeguarded Newton, or a linear / Hunt-Crossley penalty, with hysteretic damping designed for a \
                           restitution beta; contact angle (2.18), slip (2.19), Coulomb friction (2.20) regularised by \
                           tanh(v_rel/v_eps); force on the rotor, the negated (2.21). No state: the outputs are an algebraic map \
-                          of the inputs (direct feedthrough). The contact stiffness (~1e9 N/m) makes an explicitly coupled loop \
-                          stiff: the communication step must satisfy h << 2/sqrt(k_c/m), m the apparent mass at the contact: \
-                          2/sqrt(k_c/m) = 1.7e-4 s on the rig's non-driven end (8.7 kg, 20 modes), 4.0e-4 s for the 50 kg disk \
-                          system, at 10 um penetration; use h <= 1e-5 s (docs/CONTACT.md)."
+                          of the inputs (direct feedthrough). The contact stiffness (~1e9 N/m) makes the coupled loop \
+                          stiff. Stability of an explicit coupling needs h << 2/omega_c, omega_c = sqrt(k_c/m) with m the \
+                          apparent mass at the contact (1.2e4 rad/s on the rig's non-driven end, 8.7 kg with 20 modes; \
+                          5.0e3 rad/s for the 50 kg disk system, at 10 um penetration): 1.7e-4 s and 4.0e-4 s. A \
+                          zero-order-hold coupling also injects energy, multiplying each rebound speed by about \
+                          exp(pi h omega_c / 4): the designed restitution beta = 0.98 holds within 10 % of its loss only \
+                          for h <= 0.0025/omega_c = 2e-7 s (rig), 5e-7 s (disk). Contact at coarser steps belongs inside \
+                          the rotor FMU with sub-steps (docs/CONTACT.md)."
                 .into(),
             version: env!("CARGO_PKG_VERSION"),
-            default_step: 1e-5,
+            default_step: 2e-7,
             default_stop: 1.0,
             description_digest: None,
         }

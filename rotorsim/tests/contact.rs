@@ -323,3 +323,55 @@ fn communication_step_figures() {
         }
     }
 }
+
+/// What an FMI master does with this algebraic contact FMU: a zero-order-hold (Jacobi)
+/// coupling, the force computed from the position at t_k and held over [t_k, t_k + h] while the
+/// rotor (here a rigid mass, integrated exactly under the constant force) advances. For a linear
+/// contact of frequency omega = sqrt(k/m) the step map has determinant 1 + (h omega)^2 / 2, so
+/// amplitudes grow by ~(1 + s^2/4) per step, s = h omega, over the ~pi/s steps of one contact:
+/// the rebound speed comes out multiplied by exp(pi s / 4) (energy injected). Checked for an
+/// undamped linear penalty: ln(e) / (pi s / 4) -> 1, the deviation O(s) (entry and exit fall
+/// between communication points), bounded by s. Then the consequence for docs/CONTACT.md: with
+/// beta = 0.98 designed into the law, the co-simulated restitution at h = 1e-5 s exceeds 1.
+#[test]
+fn zero_order_hold_coupling_multiplies_the_rebound_speed_by_exp_pi_h_omega_over_4() {
+    let (mass, stiffness, v0): (f64, f64, f64) = (50.0, 1.25e9, 0.1);
+    let omega = (stiffness / mass).sqrt();
+    let co_simulated_restitution = |contact: &Contact, h: f64, entry_phase: f64| {
+        let s_c = contact.parameters().clearance;
+        let (mut u, mut du) = (-entry_phase * h * v0, v0);
+        let mut touched = false;
+        for _ in 0..10_000_000 {
+            let force = contact.force([s_c + u, 0.0], [du, 0.0], 0.0).unwrap().on_rotor[0];
+            u += h * du + 0.5 * h * h * force / mass;
+            du += h * force / mass;
+            touched |= u > 0.0;
+            if touched && u <= 0.0 && du < 0.0 {
+                return -du / v0;
+            }
+        }
+        panic!("no rebound");
+    };
+    let mut undamped = ContactParameters::disk();
+    undamped.law = RadialLaw::Linear { stiffness };
+    undamped.alpha_c = 0.0;
+    let undamped = Contact::new(undamped).unwrap();
+    for s in [0.003, 0.01, 0.03, 0.1] {
+        for phase in [0.0, 0.25, 0.5, 0.75] {
+            let e = co_simulated_restitution(&undamped, s / omega, phase);
+            let ratio = e.ln() / (PI * s / 4.0);
+            assert!((ratio - 1.0).abs() <= s, "s = {s}, entry phase {phase}: e = {e}, ln(e) / (pi s/4) = {ratio}");
+        }
+    }
+    let mut damped = ContactParameters::disk();
+    damped.law = RadialLaw::Linear { stiffness };
+    let damped = Contact::new(damped).unwrap();
+    let exact = measured_restitution(&damped, mass, v0, PI / omega);
+    let at_default_step = co_simulated_restitution(&damped, 1e-5, 0.0);
+    println!("disk, k = {stiffness:e} N/m, omega = {omega:.0} rad/s: restitution {exact:.6} exact, {at_default_step:.6} co-simulated at h = 1e-5 s");
+    assert!((exact - 0.98).abs() < 1e-6);
+    assert!(at_default_step > 1.0, "energy injected by the coupling outweighs the 2 % loss");
+    // h = 4 (1 - beta) / (pi omega) / 100: the injected factor is 1 + (1 - beta)/100.
+    let fine = co_simulated_restitution(&damped, 4.0 * 0.02 / (PI * omega) / 100.0, 0.0);
+    assert!((fine / exact - (1.0 + 0.02 / 100.0)).abs() < 1e-4, "{fine}");
+}
