@@ -8,6 +8,7 @@
 //! in the positive coordinate direction.
 
 pub mod amb;
+pub mod control;
 pub mod filter;
 pub mod linalg;
 pub mod rotor;
