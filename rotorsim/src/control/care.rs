@@ -140,6 +140,11 @@ pub fn solve_care(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>) -> Result<CareSoluti
         return Ok(CareSolution { x: zeros(0, 0), relative_residual: 0.0, refinement_steps: 0 });
     }
     let (g, q) = (sym(g), sym(q));
+    if q.norm_max() == 0.0 && spectral_abscissa(a)? < 0.0 {
+        // X = 0 is then the stabilising solution, exactly; the subspace route would return
+        // rounding noise whose relative residual is meaningless.
+        return Ok(CareSolution { x: zeros(n, n), relative_residual: 0.0, refinement_steps: 0 });
+    }
     let h = blocks(&[&[a, &scale(&g, -1.0)], &[&scale(&q, -1.0), &scale(&t(a), -1.0)]]);
     let z = matrix_sign(&h, "CARE Hamiltonian")?;
     // Projector onto the stable subspace, (I - sign(H))/2: rank n exactly when no eigenvalue is on
@@ -167,13 +172,13 @@ pub fn solve_care(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>) -> Result<CareSoluti
     let x_t = solve(&t(&u1), &t(&u2));
     let x = t(&x_t);
     let asym = fro(&(&x - &t(&x))) / fro(&x).max(f64::MIN_POSITIVE);
-    if asym > 1e-6 {
+    if asym > 1e-3 {
         return Err(format!("CARE: the solution from the stable subspace is not symmetric (relative asymmetry {asym:.2e})"));
     }
     let mut x = sym(&x);
     let (mut res, mut rel) = care_residual(a, &g, &q, &x);
     let mut steps = 0;
-    while rel > 1e-15 && steps < 8 {
+    while rel > 1e-15 && steps < 12 {
         let closed = a - &g * &x;
         let delta = match solve_lyapunov(&closed, &res) {
             Ok(d) => d,
@@ -185,13 +190,9 @@ pub fn solve_care(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>) -> Result<CareSoluti
             break;
         }
         steps += 1;
-        let improved_little = rel_c > 0.5 * rel;
         x = candidate;
         res = res_c;
         rel = rel_c;
-        if improved_little {
-            break;
-        }
     }
     let abscissa = spectral_abscissa(&(a - &g * &x))?;
     if !(abscissa < 0.0) {

@@ -14,10 +14,17 @@
 //!    gamma exceeds the Parrott bound, both solutions are stabilising and PSD and
 //!    `rho(XY) < gamma^2`. Bisection on gamma to a relative tolerance.
 //! 4. The central controller of Theorem 17.1 at the smallest feasible gamma found.
+//!
+//! A gamma counts as feasible only when both Riccati solutions meet the solver's full accuracy
+//! (relative residual below 1e-9). Within about 1e-5 of the optimum X grows without bound and
+//! that accuracy is lost; accepting such gammas (tried: residual 1e-6) moved gamma closer to
+//! SB10AD's but gave controllers whose closed-loop norm exceeded gamma by a few 1e-6, as
+//! SB10AD's own controller does. The strict test keeps `||F_l(P, K)|| <= gamma` true.
 
 use super::care::{min_symmetric_eigenvalue, solve_care};
 use super::dense::*;
 use super::statespace::{lft_lower, StateSpace};
+use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Mat, Side};
 
 /// An augmented (generalised) plant with its channel sizes; inputs ordered `[w; u]`, outputs
@@ -101,7 +108,9 @@ pub struct HinfDesign {
     pub controller: StateSpace,
     /// The feasible gamma the controller was built at: `||F_l(P, K)||_inf < gamma`.
     pub gamma: f64,
-    /// The largest gamma found infeasible: no controller achieves a norm below it.
+    /// The largest gamma rejected: infeasible, or so close to the optimum that a Riccati solution
+    /// missed full accuracy. Within about 1e-5 of the optimum this is not a strict lower bound on
+    /// the achievable norm (SLICOT's controllers can do a few 1e-6 better).
     pub gamma_infeasible: f64,
     pub closed_loop: StateSpace,
     /// Gamma values tried.
@@ -248,6 +257,14 @@ fn check_assumptions(np: &Normalised) -> Result<(), String> {
     Ok(())
 }
 
+/// `I - D R^-1 D'` cancels exactly in common cases (e.g. D21 square: the Y Riccati's constant
+/// term is zero); entries at rounding level of an O(1) matrix are set to zero so that the Riccati
+/// solver is not handed noise as its constant term.
+fn without_rounding(m: &Mat<f64>) -> Mat<f64> {
+    let floor = 64.0 * f64::EPSILON * (1.0 + m.norm_max());
+    Mat::<f64>::from_fn(m.nrows(), m.ncols(), |r, c| if m[(r, c)].abs() < floor { 0.0 } else { m[(r, c)] })
+}
+
 /// Controller `u~ = K~ y~` for the normalised plant at `gamma` (central controller of ZDG
 /// Theorem 17.1), or why gamma is infeasible.
 fn central_controller(np: &Normalised, gamma: f64) -> Result<StateSpace, String> {
@@ -269,17 +286,19 @@ fn central_controller(np: &Normalised, gamma: f64) -> Result<StateSpace, String>
     for i in 0..nz {
         r_t[(i, i)] -= g2;
     }
-    let r_inv = inv(&r, "R = D1.'D1. - diag(gamma^2 I, 0)")?;
-    let rt_inv = inv(&r_t, "R~ = D.1 D.1' - diag(gamma^2 I, 0)")?;
+    // Invertible when gamma exceeds the Parrott bound (checked above); no condition check, since
+    // entries gamma^2 beside entries 1 make the condition number large at large gamma by design.
+    let r_inv = r.partial_piv_lu().inverse();
+    let rt_inv = r_t.partial_piv_lu().inverse();
     // X: H_inf = [A 0; -C1'C1 -A'] - [B; -C1'D1.] R^-1 [D1.'C1, B']
     let ax = &np.a - &b * &r_inv * &t(&d1_) * &np.c1;
     let gx = sym(&(&b * &r_inv * &t(&b)));
-    let qx = sym(&(&t(&np.c1) * &np.c1 - &t(&np.c1) * &d1_ * &r_inv * &t(&d1_) * &np.c1));
+    let qx = sym(&(&t(&np.c1) * &without_rounding(&(&eye(nz) - &d1_ * &r_inv * &t(&d1_))) * &np.c1));
     let x = solve_care(&ax, &gx, &qx).map_err(|e| format!("X Riccati: {e}"))?.x;
     // Y: J_inf = [A' 0; -B1B1' -A] - [C'; -B1D.1'] R~^-1 [D.1 B1', C]
     let ay = &t(&np.a) - &t(&c) * &rt_inv * &d_1 * &t(&np.b1);
     let gy = sym(&(&t(&c) * &rt_inv * &c));
-    let qy = sym(&(&np.b1 * &t(&np.b1) - &np.b1 * &t(&d_1) * &rt_inv * &d_1 * &t(&np.b1)));
+    let qy = sym(&(&np.b1 * &without_rounding(&(&eye(nw) - &t(&d_1) * &rt_inv * &d_1)) * &t(&np.b1)));
     let y = solve_care(&ay, &gy, &qy).map_err(|e| format!("Y Riccati: {e}"))?.x;
     let psd_tol = |m: &Mat<f64>| -1e-9 * sigma_max(m).max(1.0);
     let (x_min, y_min) = (min_symmetric_eigenvalue(&x)?, min_symmetric_eigenvalue(&y)?);

@@ -8,10 +8,11 @@
 pub mod balred;
 pub mod care;
 pub mod hinf;
+pub mod random;
 pub mod statespace;
 
 pub use balred::{balanced_truncation, c2d_zoh, BalancedReduction};
-pub use care::{solve_care, solve_lqr_care, solve_lyapunov, CareSolution};
+pub use care::{care_residual, solve_care, solve_lqr_care, solve_lyapunov, CareSolution};
 pub use hinf::{hinf_synthesis, hinf_controller_at, read_plant_json, AugmentedPlant, HinfDesign, HinfOptions};
 pub use statespace::{hinf_norm, lft_lower, HinfNorm, StateSpace};
 

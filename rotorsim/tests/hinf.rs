@@ -1,0 +1,78 @@
+//! H-infinity synthesis against python-control `hinfsyn` (SLICOT SB10AD), fixtures written by
+//! `scripts/hinf_reference.py` into `tests/data/hinf/`.
+//!
+//! Reference gamma: SB10AD's optimum bracketed to 1e-9 relative by the script (bisection with
+//! SB10AD's fixed-gamma mode), not hinfsyn's own returned gamma, which stops at SB10AD's internal
+//! tolerance. The issue asks for agreement to 1e-3 relative; the bisection here runs to 1e-7, so
+//! the two optima must agree far better unless one of the feasibility tests is wrong.
+//!
+//! Closed-loop check: the norm of F_l(P, K), computed by the Hamiltonian norm routine (no Riccati
+//! equation), must lie in [gamma_infeasible, gamma]: not above gamma because the central controller
+//! guarantees it (allowance: the bisection tolerance, for rounding in the controller formulas,
+//! which measure 6e-10 relative on the AMB problem), not below the largest rejected gamma because
+//! it would then have been accepted. The interval is 1e-7 wide, so the closed-loop norm equals the
+//! reported gamma to the iteration tolerance.
+
+use rotorsim::control::{hinf_norm, hinf_synthesis, read_plant_json, HinfOptions};
+use std::path::PathBuf;
+
+const BISECTION_TOLERANCE: f64 = 1e-7;
+const NORM_TOLERANCE: f64 = 1e-9;
+
+fn fixture(name: &str) -> (String, serde_json::Value) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/hinf").join(format!("{name}.json"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    (text, value)
+}
+
+fn check(name: &str) {
+    let (text, meta) = fixture(name);
+    let plant = read_plant_json(&text).unwrap();
+    let options = HinfOptions { relative_tolerance: BISECTION_TOLERANCE, ..HinfOptions::default() };
+    let design = hinf_synthesis(&plant, options).unwrap();
+    let lo_ref = meta["gamma_opt_infeasible"].as_f64().unwrap();
+    let hi_ref = meta["gamma_opt_feasible"].as_f64().unwrap();
+    let gamma_ref = 0.5 * (lo_ref + hi_ref);
+    let rel = (design.gamma - gamma_ref).abs() / gamma_ref;
+    assert!(rel < 1e-3, "{name}: gamma {} vs SB10AD optimum {gamma_ref} (relative {rel:.2e})", design.gamma);
+    assert!(design.closed_loop.is_stable().unwrap(), "{name}: closed loop unstable");
+    let norm = hinf_norm(&design.closed_loop, NORM_TOLERANCE).unwrap();
+    assert!(norm.value <= design.gamma * (1.0 + BISECTION_TOLERANCE), "{name}: closed-loop norm {} exceeds gamma {}", norm.value, design.gamma);
+    assert!(norm.upper_bound >= design.gamma_infeasible, "{name}: closed-loop norm <= {} is below the infeasible gamma {}", norm.upper_bound, design.gamma_infeasible);
+    eprintln!(
+        "{name}: gamma {:.9} (infeasible below {:.9}), SB10AD optimum {gamma_ref:.9} (relative difference {rel:.1e}), \
+         closed-loop norm {:.9} at {:.4e} rad/s, controller order {}",
+        design.gamma, design.gamma_infeasible, norm.value, norm.peak_frequency, design.controller.order()
+    );
+}
+
+/// Textbook mixed sensitivity (Skogestad-Postlethwaite Example 2.11), D11 != 0.
+#[test]
+fn siso_textbook_mixed_sensitivity_matches_sb10ad() {
+    check("siso_textbook");
+}
+
+/// One AMB axis, negative stiffness -2.386e6 N/m, k_i = 563.2 N/A, 50 kg (SI units unscaled).
+#[test]
+fn amb_one_axis_mixed_sensitivity_matches_sb10ad() {
+    check("amb_one_axis");
+}
+
+/// Biproper unstable plant: D22 != 0 exercises the loop shift.
+#[test]
+fn biproper_plant_with_d22_matches_sb10ad() {
+    check("siso_biproper_d22");
+}
+
+/// 2x2 ill-conditioned distillation column.
+#[test]
+fn mimo_distillation_matches_sb10ad() {
+    check("mimo_distillation");
+}
+
+/// 2x2 rigid rotor on two AMBs with two unstable modes.
+#[test]
+fn mimo_rigid_rotor_matches_sb10ad() {
+    check("mimo_rigid_rotor");
+}
