@@ -8,16 +8,19 @@
 //!
 //! Closed-loop check: the norm of F_l(P, K), computed by the Hamiltonian norm routine (no Riccati
 //! equation), must lie in [gamma_infeasible, gamma]: not above gamma because the central controller
-//! guarantees it (allowance: the bisection tolerance, for rounding in the controller formulas,
-//! which measure 6e-10 relative on the AMB problem), not below the largest rejected gamma because
-//! it would then have been accepted. The interval is 1e-7 wide, so the closed-loop norm equals the
-//! reported gamma to the iteration tolerance.
+//! guarantees it, not below the largest rejected gamma because that gamma would then have been
+//! accepted. The interval is (bisection tolerance 1e-7 + final margin 1e-5) wide, so the
+//! closed-loop norm equals the reported gamma to the gamma iteration's tolerance. Upper-side
+//! allowance 1e-8 relative: on four of the five problems the central controller's closed loop
+//! reaches gamma itself (measured within 1e-10 to 5e-9 of it, on both sides), so the rounding
+//! in forming and evaluating the closed loop shows on either side of gamma.
 
 use rotorsim::control::{hinf_norm, hinf_synthesis, read_plant_json, HinfOptions};
 use std::path::PathBuf;
 
 const BISECTION_TOLERANCE: f64 = 1e-7;
 const NORM_TOLERANCE: f64 = 1e-9;
+const ROUNDING_ALLOWANCE: f64 = 1e-8;
 
 fn fixture(name: &str) -> (String, serde_json::Value) {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/hinf").join(format!("{name}.json"));
@@ -35,14 +38,17 @@ fn check(name: &str) {
     let hi_ref = meta["gamma_opt_feasible"].as_f64().unwrap();
     let gamma_ref = 0.5 * (lo_ref + hi_ref);
     let rel = (design.gamma - gamma_ref).abs() / gamma_ref;
+    let width = (design.gamma - design.gamma_infeasible) / design.gamma;
+    assert!(width <= BISECTION_TOLERANCE + options.final_gamma_margin + 1e-12, "{name}: gamma bracket {width:.2e} wider than the iteration tolerance");
     assert!(rel < 1e-3, "{name}: gamma {} vs SB10AD optimum {gamma_ref} (relative {rel:.2e})", design.gamma);
     assert!(design.closed_loop.is_stable().unwrap(), "{name}: closed loop unstable");
     let norm = hinf_norm(&design.closed_loop, NORM_TOLERANCE).unwrap();
-    assert!(norm.value <= design.gamma * (1.0 + BISECTION_TOLERANCE), "{name}: closed-loop norm {} exceeds gamma {}", norm.value, design.gamma);
+    let norm_rel = (design.gamma - norm.value) / design.gamma;
+    assert!(norm.value <= design.gamma * (1.0 + ROUNDING_ALLOWANCE), "{name}: closed-loop norm {} exceeds gamma {}", norm.value, design.gamma);
     assert!(norm.upper_bound >= design.gamma_infeasible, "{name}: closed-loop norm <= {} is below the infeasible gamma {}", norm.upper_bound, design.gamma_infeasible);
     eprintln!(
         "{name}: gamma {:.9} (infeasible below {:.9}), SB10AD optimum {gamma_ref:.9} (relative difference {rel:.1e}), \
-         closed-loop norm {:.9} at {:.4e} rad/s, controller order {}",
+         closed-loop norm {:.9} at {:.4e} rad/s (gamma - norm = {norm_rel:.1e} gamma), controller order {}",
         design.gamma, design.gamma_infeasible, norm.value, norm.peak_frequency, design.controller.order()
     );
 }

@@ -24,10 +24,39 @@ pub struct CareSolution {
     pub refinement_steps: usize,
 }
 
+/// The quadratic term `G = B R^-1 B'` kept in factored form: `X G X` is formed as
+/// `(XB) R^-1 (XB)'`, which does not lose the digits that `X (B R^-1 B') X` loses when `XB` is
+/// much smaller than `|X| |B|` (cheap control: the residual floor drops from ~1e-6 to rounding).
+#[derive(Clone, Debug)]
+pub struct Quadratic {
+    pub b: Mat<f64>,
+    /// `R^-1`, symmetric, possibly indefinite (H-infinity).
+    pub r_inv: Mat<f64>,
+}
+
+impl Quadratic {
+    /// `G = I G I'` for a quadratic term given as a full symmetric matrix.
+    pub fn full(g: &Mat<f64>) -> Self {
+        Quadratic { b: eye(g.nrows()), r_inv: sym(g) }
+    }
+    fn g(&self) -> Mat<f64> {
+        sym(&(&self.b * &self.r_inv * &t(&self.b)))
+    }
+    /// `G X = B (R^-1 (B'X))`
+    fn g_times(&self, x: &Mat<f64>) -> Mat<f64> {
+        &self.b * &(&self.r_inv * &(&t(&self.b) * x))
+    }
+    /// `X G X = (XB) R^-1 (XB)'`
+    fn xgx(&self, x: &Mat<f64>) -> Mat<f64> {
+        let xb = x * &self.b;
+        sym(&(&xb * &self.r_inv * &t(&xb)))
+    }
+}
+
 /// Residual `A'X + XA - XGX + Q` and the relative residual defined on [`CareSolution`].
-pub fn care_residual(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>, x: &Mat<f64>) -> (Mat<f64>, f64) {
+pub fn care_residual(a: &Mat<f64>, g: &Quadratic, q: &Mat<f64>, x: &Mat<f64>) -> (Mat<f64>, f64) {
     let atx = &t(a) * x;
-    let xgx = x * g * x;
+    let xgx = g.xgx(x);
     let res = &atx + &t(&atx) - &xgx + q;
     let denom = 2.0 * fro(&atx) + fro(&xgx) + fro(q);
     let rel = if denom > 0.0 { fro(&res) / denom } else { 0.0 };
@@ -47,7 +76,7 @@ fn matrix_sign(m: &Mat<f64>, what: &str) -> Result<Mat<f64>, String> {
         let u = lu.U();
         let log_det: f64 = (0..n).map(|i| u[(i, i)].abs().ln()).sum();
         if !log_det.is_finite() {
-            return Err(format!("{what} has an eigenvalue at zero or the sign iteration broke down (singular iterate)"));
+            return Err(format!("{what}: singular sign iterate (an eigenvalue on the imaginary axis, e.g. at zero)"));
         }
         let z_inv = lu.inverse();
         let c = if scaling { (log_det / n as f64).exp() } else { 1.0 };
@@ -79,6 +108,31 @@ fn matrix_sign(m: &Mat<f64>, what: &str) -> Result<Mat<f64>, String> {
 /// Sign iteration on `[[A, 0], [W, -A']]` written for the blocks: `E <- (E/c + c E^-1)/2`,
 /// `W <- (W/c + c E^-T W E^-1)/2`, and `X = W_inf / 2`.
 pub fn solve_lyapunov(a: &Mat<f64>, w: &Mat<f64>) -> Result<Mat<f64>, String> {
+    // Iterative refinement on the residual: the sign iteration loses digits on strongly
+    // non-normal A (e.g. a closed loop with high-gain feedback), and each correction recovers them.
+    let mut x = lyapunov_by_sign(a, w)?;
+    let lyap_residual = |x: &Mat<f64>| {
+        let atx = &t(a) * x;
+        sym(&(&atx + &t(&atx) + w))
+    };
+    let mut res = lyap_residual(&x);
+    for _ in 0..4 {
+        let before = fro(&res);
+        if before <= 1e-15 * (2.0 * fro(&(&t(a) * &x)) + fro(w)) {
+            break;
+        }
+        let candidate = &x + &lyapunov_by_sign(a, &res)?;
+        let res_c = lyap_residual(&candidate);
+        if !(fro(&res_c) < before) {
+            break;
+        }
+        x = candidate;
+        res = res_c;
+    }
+    Ok(x)
+}
+
+fn lyapunov_by_sign(a: &Mat<f64>, w: &Mat<f64>) -> Result<Mat<f64>, String> {
     let n = a.nrows();
     if a.ncols() != n || w.nrows() != n || w.ncols() != n {
         return Err(format!("Lyapunov: A is {}x{}, W is {}x{}", a.nrows(), a.ncols(), w.nrows(), w.ncols()));
@@ -122,7 +176,24 @@ pub fn solve_lyapunov(a: &Mat<f64>, w: &Mat<f64>) -> Result<Mat<f64>, String> {
 /// a matrix (`X` would be infinite), when `X` comes out unsymmetric, when `A - GX` is not stable,
 /// or when the refined relative residual stays above 1e-9.
 pub fn solve_care(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>) -> Result<CareSolution, String> {
+    if fro(&(g - &t(g))) > 1e-12 * fro(g).max(f64::MIN_POSITIVE) {
+        return Err("CARE: G is not symmetric".into());
+    }
+    solve_care_factored(a, &Quadratic::full(g), q)
+}
+
+/// [`solve_care`] with `G = B R^-1 B'` in factored form (the form of the LQR and H-infinity
+/// Riccati equations; more accurate, see [`Quadratic`]).
+pub fn solve_care_factored(a: &Mat<f64>, quad: &Quadratic, q: &Mat<f64>) -> Result<CareSolution, String> {
     let n = a.nrows();
+    let m = quad.b.ncols();
+    if quad.b.nrows() != n || quad.r_inv.nrows() != m || quad.r_inv.ncols() != m {
+        return Err(format!("CARE: B is {}x{}, R^-1 is {}x{}, A has order {n}", quad.b.nrows(), m, quad.r_inv.nrows(), quad.r_inv.ncols()));
+    }
+    if fro(&(&quad.r_inv - &t(&quad.r_inv))) > 1e-12 * fro(&quad.r_inv).max(f64::MIN_POSITIVE) {
+        return Err("CARE: R^-1 is not symmetric".into());
+    }
+    let g = &quad.g();
     for (name, m) in [("A", a), ("G", g), ("Q", q)] {
         if m.nrows() != n || m.ncols() != n {
             return Err(format!("CARE: {name} is {}x{}, expected {n}x{n}", m.nrows(), m.ncols()));
@@ -145,7 +216,11 @@ pub fn solve_care(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>) -> Result<CareSoluti
         // rounding noise whose relative residual is meaningless.
         return Ok(CareSolution { x: zeros(n, n), relative_residual: 0.0, refinement_steps: 0 });
     }
-    let h = blocks(&[&[a, &scale(&g, -1.0)], &[&scale(&q, -1.0), &scale(&t(a), -1.0)]]);
+    // Balance the Hamiltonian: X = s Y turns the equation into one with s G and Q / s, equal in
+    // norm at s = sqrt(|Q| / |G|); the relative residual is the same for both.
+    let s_bal = if fro(&g) > 0.0 && fro(&q) > 0.0 { (fro(&q) / fro(&g)).sqrt() } else { 1.0 };
+    let (g_s, q_s) = (scale(&g, s_bal), scale(&q, 1.0 / s_bal));
+    let h = blocks(&[&[a, &scale(&g_s, -1.0)], &[&scale(&q_s, -1.0), &scale(&t(a), -1.0)]]);
     let z = matrix_sign(&h, "CARE Hamiltonian")?;
     // Projector onto the stable subspace, (I - sign(H))/2: rank n exactly when no eigenvalue is on
     // the imaginary axis. Its leading left singular vectors are an orthonormal basis [U1; U2].
@@ -175,17 +250,17 @@ pub fn solve_care(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>) -> Result<CareSoluti
     if asym > 1e-3 {
         return Err(format!("CARE: the solution from the stable subspace is not symmetric (relative asymmetry {asym:.2e})"));
     }
-    let mut x = sym(&x);
-    let (mut res, mut rel) = care_residual(a, &g, &q, &x);
+    let mut x = scale(&sym(&x), s_bal);
+    let (mut res, mut rel) = care_residual(a, quad, &q, &x);
     let mut steps = 0;
     while rel > 1e-15 && steps < 12 {
-        let closed = a - &g * &x;
+        let closed = a - &quad.g_times(&x);
         let delta = match solve_lyapunov(&closed, &res) {
             Ok(d) => d,
             Err(_) => break, // A - GX not stable: caught by the check below
         };
         let candidate = &x + &delta;
-        let (res_c, rel_c) = care_residual(a, &g, &q, &candidate);
+        let (res_c, rel_c) = care_residual(a, quad, &q, &candidate);
         if !(rel_c < rel) {
             break;
         }
@@ -194,7 +269,7 @@ pub fn solve_care(a: &Mat<f64>, g: &Mat<f64>, q: &Mat<f64>) -> Result<CareSoluti
         res = res_c;
         rel = rel_c;
     }
-    let abscissa = spectral_abscissa(&(a - &g * &x))?;
+    let abscissa = spectral_abscissa(&(a - &quad.g_times(&x)))?;
     if !(abscissa < 0.0) {
         return Err(format!("CARE: A - GX is not stable (spectral abscissa {abscissa:.3e}): X is not the stabilising solution"));
     }
@@ -213,9 +288,8 @@ pub fn solve_lqr_care(a: &Mat<f64>, b: &Mat<f64>, q: &Mat<f64>, r: &Mat<f64>) ->
     if r.nrows() > 0 {
         r.llt(Side::Lower).map_err(|_| "LQR CARE: R is not positive definite".to_string())?;
     }
-    let r_inv = inv(r, "R")?;
-    let g = sym(&(b * &r_inv * &t(b)));
-    let sol = solve_care(a, &g, q)?;
+    let r_inv = sym(&inv(r, "R")?);
+    let sol = solve_care_factored(a, &Quadratic { b: b.clone(), r_inv }, q)?;
     let min_eig = min_symmetric_eigenvalue(&sol.x)?;
     if min_eig < -1e-10 * sigma_max(&sol.x).max(f64::MIN_POSITIVE) {
         return Err(format!("LQR CARE: X is not positive semidefinite (smallest eigenvalue {min_eig:.3e})"));

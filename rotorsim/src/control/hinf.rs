@@ -13,7 +13,8 @@
 //!    `R = D1.'D1. - diag(gamma^2 I, 0)`, `R~ = D.1 D.1' - diag(gamma^2 I, 0)`; feasible when
 //!    gamma exceeds the Parrott bound, both solutions are stabilising and PSD and
 //!    `rho(XY) < gamma^2`. Bisection on gamma to a relative tolerance.
-//! 4. The central controller of Theorem 17.1 at the smallest feasible gamma found.
+//! 4. The central controller of Theorem 17.1 a relative margin (default 1e-5) above the smallest
+//!    feasible gamma found (see `HinfOptions::final_gamma_margin`).
 //!
 //! A gamma counts as feasible only when both Riccati solutions meet the solver's full accuracy
 //! (relative residual below 1e-9). Within about 1e-5 of the optimum X grows without bound and
@@ -21,7 +22,7 @@
 //! SB10AD's but gave controllers whose closed-loop norm exceeded gamma by a few 1e-6, as
 //! SB10AD's own controller does. The strict test keeps `||F_l(P, K)|| <= gamma` true.
 
-use super::care::{min_symmetric_eigenvalue, solve_care};
+use super::care::{min_symmetric_eigenvalue, solve_care_factored, Quadratic};
 use super::dense::*;
 use super::statespace::{lft_lower, StateSpace};
 use faer::linalg::solvers::DenseSolveCore;
@@ -94,11 +95,16 @@ pub struct HinfOptions {
     pub relative_tolerance: f64,
     /// Give up when no gamma below this is feasible.
     pub gamma_max: f64,
+    /// The controller is built at `(1 + final_gamma_margin)` times the smallest feasible gamma
+    /// found. At the bisection's own end point the central controller is so ill-conditioned
+    /// (`(I - YX/gamma^2)^-1` nearly singular) that rounding lifted the closed-loop norm 4e-7
+    /// above gamma on the textbook problem; a small step back keeps `||F_l(P, K)|| <= gamma`.
+    pub final_gamma_margin: f64,
 }
 
 impl Default for HinfOptions {
     fn default() -> Self {
-        HinfOptions { relative_tolerance: 1e-6, gamma_max: 1e12 }
+        HinfOptions { relative_tolerance: 1e-6, gamma_max: 1e12, final_gamma_margin: 1e-5 }
     }
 }
 
@@ -106,7 +112,8 @@ impl Default for HinfOptions {
 #[derive(Clone, Debug)]
 pub struct HinfDesign {
     pub controller: StateSpace,
-    /// The feasible gamma the controller was built at: `||F_l(P, K)||_inf < gamma`.
+    /// The gamma the controller was built at (smallest feasible gamma found, times
+    /// `1 + final_gamma_margin`): `||F_l(P, K)||_inf < gamma`.
     pub gamma: f64,
     /// The largest gamma rejected: infeasible, or so close to the optimum that a Riccati solution
     /// missed full accuracy. Within about 1e-5 of the optimum this is not a strict lower bound on
@@ -292,14 +299,14 @@ fn central_controller(np: &Normalised, gamma: f64) -> Result<StateSpace, String>
     let rt_inv = r_t.partial_piv_lu().inverse();
     // X: H_inf = [A 0; -C1'C1 -A'] - [B; -C1'D1.] R^-1 [D1.'C1, B']
     let ax = &np.a - &b * &r_inv * &t(&d1_) * &np.c1;
-    let gx = sym(&(&b * &r_inv * &t(&b)));
+
     let qx = sym(&(&t(&np.c1) * &without_rounding(&(&eye(nz) - &d1_ * &r_inv * &t(&d1_))) * &np.c1));
-    let x = solve_care(&ax, &gx, &qx).map_err(|e| format!("X Riccati: {e}"))?.x;
+    let x = solve_care_factored(&ax, &Quadratic { b: b.clone(), r_inv: sym(&r_inv) }, &qx).map_err(|e| format!("X Riccati: {e}"))?.x;
     // Y: J_inf = [A' 0; -B1B1' -A] - [C'; -B1D.1'] R~^-1 [D.1 B1', C]
     let ay = &t(&np.a) - &t(&c) * &rt_inv * &d_1 * &t(&np.b1);
-    let gy = sym(&(&t(&c) * &rt_inv * &c));
+
     let qy = sym(&(&np.b1 * &without_rounding(&(&eye(nw) - &t(&d_1) * &rt_inv * &d_1)) * &t(&np.b1)));
-    let y = solve_care(&ay, &gy, &qy).map_err(|e| format!("Y Riccati: {e}"))?.x;
+    let y = solve_care_factored(&ay, &Quadratic { b: t(&c), r_inv: sym(&rt_inv) }, &qy).map_err(|e| format!("Y Riccati: {e}"))?.x;
     let psd_tol = |m: &Mat<f64>| -1e-9 * sigma_max(m).max(1.0);
     let (x_min, y_min) = (min_symmetric_eigenvalue(&x)?, min_symmetric_eigenvalue(&y)?);
     if x_min < psd_tol(&x) {
@@ -403,7 +410,11 @@ pub fn hinf_synthesis(p: &AugmentedPlant, options: HinfOptions) -> Result<HinfDe
             Err(_) => lo = mid,
         }
     }
+    let gamma = hi * (1.0 + options.final_gamma_margin);
+    if options.final_gamma_margin > 0.0 {
+        best = central_controller(&np, gamma).map_err(|e| format!("controller at gamma {gamma} (margin above the feasible {hi}): {e}"))?;
+    }
     let controller = controller_for_plant(p, &np, best)?;
     let closed_loop = lft_lower(&p.sys, p.nu, p.ny, &controller)?;
-    Ok(HinfDesign { controller, gamma: hi, gamma_infeasible: lo, closed_loop, iterations })
+    Ok(HinfDesign { controller, gamma, gamma_infeasible: lo, closed_loop, iterations })
 }

@@ -12,7 +12,7 @@ pub mod random;
 pub mod statespace;
 
 pub use balred::{balanced_truncation, c2d_zoh, BalancedReduction};
-pub use care::{care_residual, solve_care, solve_lqr_care, solve_lyapunov, CareSolution};
+pub use care::{care_residual, solve_care, solve_care_factored, Quadratic, solve_lqr_care, solve_lyapunov, CareSolution};
 pub use hinf::{hinf_synthesis, hinf_controller_at, read_plant_json, AugmentedPlant, HinfDesign, HinfOptions};
 pub use statespace::{hinf_norm, lft_lower, HinfNorm, StateSpace};
 
