@@ -15,7 +15,7 @@
 //! reaches gamma itself (measured within 1e-10 to 5e-9 of it, on both sides), so the rounding
 //! in forming and evaluating the closed loop shows on either side of gamma.
 
-use rotorsim::control::{hinf_norm, hinf_synthesis, read_plant_json, HinfOptions};
+use rotorsim::control::{hinf_controller_at, hinf_norm, hinf_synthesis, read_plant_json, HinfOptions};
 use std::path::PathBuf;
 
 const BISECTION_TOLERANCE: f64 = 1e-7;
@@ -81,4 +81,68 @@ fn mimo_distillation_matches_sb10ad() {
 #[test]
 fn mimo_rigid_rotor_matches_sb10ad() {
     check("mimo_rigid_rotor");
+}
+
+/// One-state plant `x' = a x + w + b2 u`, `z = x + d12 u`, `y = x + d21 w` (first-principles cases
+/// where an assumption of the two-Riccati theory fails).
+fn one_state_plant(a: f64, b2: f64, d12: f64, d21: f64) -> String {
+    format!(r#"{{"A": [[{a}]], "B": [[1.0, {b2}]], "C": [[1.0], [1.0]], "D": [[0.0, {d12}], [{d21}, 0.0]], "nw": 1, "nu": 1, "nz": 1, "ny": 1}}"#)
+}
+
+fn synthesis_error(json: &str) -> String {
+    hinf_synthesis(&read_plant_json(json).unwrap(), HinfOptions::default()).unwrap_err()
+}
+
+#[test]
+fn d12_without_full_column_rank_is_refused() {
+    let err = synthesis_error(&one_state_plant(-1.0, 1.0, 0.0, 1.0));
+    assert!(err.contains("D12 does not have full column rank"), "{err}");
+}
+
+#[test]
+fn d21_without_full_row_rank_is_refused() {
+    let err = synthesis_error(&one_state_plant(-1.0, 1.0, 1.0, 0.0));
+    assert!(err.contains("D21 does not have full row rank"), "{err}");
+}
+
+/// Unstable x' = x + w with no control input reaching it.
+#[test]
+fn unstabilisable_plant_is_refused() {
+    let err = synthesis_error(&one_state_plant(1.0, 0.0, 1.0, 1.0));
+    assert!(err.contains("(A, B2) is not stabilisable"), "{err}");
+}
+
+/// P12 = 1/(s + 1) - 1 = -s/(s + 1): a zero at s = 0.
+#[test]
+fn p12_zero_on_the_imaginary_axis_is_refused() {
+    let err = synthesis_error(&one_state_plant(-1.0, 1.0, -1.0, 1.0));
+    assert!(err.contains("P12") && err.contains("imaginary axis"), "{err}");
+}
+
+/// P21 = 1/(s + 1) - 1: a zero at s = 0.
+#[test]
+fn p21_zero_on_the_imaginary_axis_is_refused() {
+    let err = synthesis_error(&one_state_plant(-1.0, 1.0, 1.0, -1.0));
+    assert!(err.contains("P21") && err.contains("imaginary axis"), "{err}");
+}
+
+#[test]
+fn malformed_plant_json_names_the_matrix() {
+    let bad = r#"{"A": [[-1.0]], "B": [[1.0]], "C": [[1.0], [1.0]], "D": [[0.0, 1.0], [1.0, 0.0]], "nw": 1, "nu": 1, "nz": 1, "ny": 1}"#;
+    let err = read_plant_json(bad).unwrap_err();
+    assert!(err.starts_with("B:"), "{err}");
+    let err = read_plant_json(r#"{"A": [[-1.0]]}"#).unwrap_err();
+    assert!(err.contains("missing field"), "{err}");
+}
+
+/// A well-posed unstable one-state problem (P12 = (2s - 1)/(s - 1), zeros off the axis): a
+/// controller exists at twice the optimal gamma and achieves it; at half the optimum there is none.
+#[test]
+fn fixed_gamma_design_succeeds_above_and_fails_below_the_optimum() {
+    let plant = read_plant_json(&one_state_plant(1.0, 1.0, 2.0, 2.0)).unwrap();
+    let design = hinf_synthesis(&plant, HinfOptions::default()).unwrap();
+    let k = hinf_controller_at(&plant, 2.0 * design.gamma).unwrap();
+    let cl = rotorsim::control::lft_lower(&plant.sys, 1, 1, &k).unwrap();
+    assert!(hinf_norm(&cl, 1e-9).unwrap().value < 2.0 * design.gamma);
+    assert!(hinf_controller_at(&plant, 0.5 * design.gamma).is_err());
 }
