@@ -1,0 +1,73 @@
+//! CARE of order 60 and H-infinity synthesis: this library against python-control / SciPy on the
+//! same problems, same run.
+//!
+//! CARE: the random LQR problem `random_lqr_problem(60, 60)` (the LCG is mirrored in
+//! scripts/hinf_reference.py, so both sides solve the same matrices), best of 20. Synthesis: each
+//! fixture of rotorsim/tests/data/hinf with the default options (bisection to 1e-6), best of 10;
+//! python-control's hinfsyn (SLICOT SB10AD) on the same plants. The Python side runs if
+//! `$ROTORSIM_PYTHON` (default `python3`) imports control and slycot
+//! (`pip install -r requirements-test.txt`). Run: `cargo bench -p rotorsim --bench hinf`.
+
+use rotorsim::control::random::random_lqr_problem;
+use rotorsim::control::{hinf_synthesis, read_plant_json, solve_lqr_care, HinfOptions};
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::process::Command;
+use std::time::Instant;
+
+const FIXTURES: [&str; 5] = ["siso_textbook", "amb_one_axis", "siso_biproper_d22", "mimo_distillation", "mimo_rigid_rotor"];
+
+fn best_of<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut best = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..repeats {
+        let start = Instant::now();
+        let r = f();
+        best = best.min(start.elapsed().as_secs_f64());
+        out = Some(r);
+    }
+    (best, out.unwrap())
+}
+
+fn main() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let (a, b, q, r) = random_lqr_problem(60, 60);
+    let (t_care, sol) = best_of(20, || solve_lqr_care(&a, &b, &q, &r).unwrap());
+    println!("rotorsim: CARE order 60 (15 inputs): {t_care:.6} s, relative residual {:.2e}, {} Newton steps", sol.relative_residual, sol.refinement_steps);
+    let mut ours = HashMap::new();
+    for name in FIXTURES {
+        let text = std::fs::read_to_string(root.join(format!("rotorsim/tests/data/hinf/{name}.json"))).unwrap();
+        let plant = read_plant_json(&text).unwrap();
+        let (t, design) = best_of(10, || hinf_synthesis(&plant, HinfOptions::default()).unwrap());
+        println!("rotorsim: hinf_synthesis {name} (order {}): {t:.6} s, gamma {:.8}, {} gamma values", plant.sys.order(), design.gamma, design.iterations);
+        ours.insert(name, t);
+    }
+
+    let python = std::env::var("ROTORSIM_PYTHON").unwrap_or_else(|_| "python3".into());
+    let out = match Command::new(&python).arg(root.join("scripts/hinf_reference.py")).arg("--bench").output() {
+        Ok(o) if o.status.success() => o,
+        Ok(o) => {
+            println!("python-control: not available ({python}: {}), no comparison", String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or(""));
+            return;
+        }
+        Err(e) => {
+            println!("python-control: cannot run {python} ({e}), no comparison");
+            return;
+        }
+    };
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let value = |key: &str| -> f64 {
+        stdout
+            .lines()
+            .find_map(|l| l.strip_prefix(&format!("{key}=")))
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or_else(|| panic!("no {key} in the script's output: {stdout}"))
+    };
+    let (scipy, control) = (value("python_care60_scipy_seconds"), value("python_care60_control_seconds"));
+    println!("SciPy solve_continuous_are, same problem: {scipy:.6} s (relative residual {:.2e}); ratio SciPy / rotorsim {:.2}", value("python_care60_scipy_relative_residual"), scipy / t_care);
+    println!("python-control care (slycot SB02MD), same problem: {control:.6} s; ratio python-control / rotorsim {:.2}", control / t_care);
+    for name in FIXTURES {
+        let t = value(&format!("python_hinfsyn_{name}_seconds"));
+        println!("python-control hinfsyn {name}: {t:.6} s; ratio python-control / rotorsim {:.2}", t / ours[name]);
+    }
+}
