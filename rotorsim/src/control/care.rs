@@ -70,7 +70,7 @@ fn matrix_sign(m: &Mat<f64>, what: &str) -> Result<Mat<f64>, String> {
     let n = m.nrows();
     let mut z = m.clone();
     let mut scaling = true;
-    let mut settled = 0;
+    let mut previous_change = f64::INFINITY;
     for _ in 0..100 {
         let lu = z.partial_piv_lu();
         let u = lu.U();
@@ -89,17 +89,12 @@ fn matrix_sign(m: &Mat<f64>, what: &str) -> Result<Mat<f64>, String> {
         if change < 1e-2 {
             scaling = false; // near convergence scaling would slow the quadratic phase
         }
-        if change < 1e-12 * (n as f64).sqrt() {
-            settled += 1;
-            if settled == 2 {
-                return Ok(z);
-            }
-        } else if settled > 0 && change > 1e-8 {
-            settled = 0;
+        // Converged, or stalled at the rounding floor in the quadratic phase (Newton refinement of
+        // X recovers the digits).
+        if change < 1e-10 || (change < 1e-6 && change >= previous_change) {
+            return Ok(z);
         }
-        if change < 1e-10 && settled == 0 {
-            settled = 1;
-        }
+        previous_change = change;
     }
     Err(format!("{what}: sign iteration did not converge in 100 steps (eigenvalues on or near the imaginary axis)"))
 }

@@ -247,7 +247,7 @@ fn check_assumptions(np: &Normalised) -> Result<(), String> {
     // The gamma -> infinity Hamiltonians (the H2 ones). With D12 = [0; I]:
     // [A - B2 D12'C1, -B2 B2'; -C1'(I - D12 D12')C1, -(A - B2 D12'C1)'] has an imaginary eigenvalue
     // exactly when P12 = (A, B2, C1, D12) has a zero or an uncontrollable/unobservable mode on it.
-    let (nz, ny) = (np.c1.nrows(), np.c2.nrows());
+    let nz = np.c1.nrows();
     let a12 = &np.a - &np.b2 * &t(&np.d12) * &np.c1;
     let q12 = &t(&np.c1) * &(&eye(nz) - &np.d12 * &t(&np.d12)) * &np.c1;
     let h12 = blocks(&[&[&a12, &scale(&(&np.b2 * &t(&np.b2)), -1.0)], &[&scale(&q12, -1.0), &scale(&t(&a12), -1.0)]]);
@@ -260,7 +260,6 @@ fn check_assumptions(np: &Normalised) -> Result<(), String> {
     if has_imaginary_axis_eigenvalue(&h21)? {
         return Err("P21 = (A, B1, C2, D21) has a zero on the imaginary axis (rank [A - jwI, B1; C2, D21] < n + ny)".into());
     }
-    let _ = ny;
     Ok(())
 }
 

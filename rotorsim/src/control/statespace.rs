@@ -145,7 +145,7 @@ pub fn lft_lower(p: &StateSpace, nu: usize, ny: usize, k: &StateSpace) -> Result
     if nu > p.inputs() || ny > p.outputs() {
         return Err("lft: more control channels than plant inputs or outputs".into());
     }
-    let (n, nk) = (p.order(), k.order());
+    let n = p.order();
     let (nw, nz) = (p.inputs() - nu, p.outputs() - ny);
     let b1 = sub(&p.b, 0, n, 0, nw);
     let b2 = sub(&p.b, 0, n, nw, nu);
@@ -172,7 +172,6 @@ pub fn lft_lower(p: &StateSpace, nu: usize, ny: usize, k: &StateSpace) -> Result
     let b = blocks(&[&[&(&b1 + &b2 * &u_w)], &[&(&k.b * &y_w)]]);
     let c = blocks(&[&[&(&c1 + &d12 * &u_x), &(&d12 * &u_xk)]]);
     let d = &d11 + &d12 * &u_w;
-    let _ = (n, nk);
     Ok(StateSpace { a, b, c, d, sample_time: p.sample_time })
 }
 
