@@ -217,7 +217,10 @@ def bench():
         p, _ = build()
         n_g = 1 if name.startswith("siso") or name == "amb_one_axis" else 2
         t_h = best_of(lambda: ct.hinfsyn(p, n_g, n_g), 10)
+        # SB10AD alone, with hinfsyn's arguments: the Fortran time without python-control's wrapping
+        t_s = best_of(lambda: sb10ad(p.nstates, p.ninputs, p.noutputs, n_g, n_g, 1e100, p.A, p.B, p.C, p.D), 10)
         print(f"python_hinfsyn_{name}_seconds={t_h:.6e}")
+        print(f"python_sb10ad_{name}_seconds={t_s:.6e}")
 
 
 if __name__ == "__main__":

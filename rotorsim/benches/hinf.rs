@@ -68,6 +68,11 @@ fn main() {
     println!("python-control care (slycot SB02MD), same problem: {control:.6} s; ratio python-control / rotorsim {:.2}", control / t_care);
     for name in FIXTURES {
         let t = value(&format!("python_hinfsyn_{name}_seconds"));
-        println!("python-control hinfsyn {name}: {t:.6} s; ratio python-control / rotorsim {:.2}", t / ours[name]);
+        let t_sb10ad = value(&format!("python_sb10ad_{name}_seconds"));
+        println!(
+            "python-control hinfsyn {name}: {t:.6} s, SB10AD call alone {t_sb10ad:.6} s; ratios to rotorsim: hinfsyn {:.2}, SB10AD {:.2}",
+            t / ours[name],
+            t_sb10ad / ours[name]
+        );
     }
 }

@@ -70,15 +70,30 @@ fn zoh_controller_is_step_invariant() {
 }
 
 /// The discretised controller at 8192 Hz (the rig's rate) still stabilises the ZOH-discretised
-/// one-axis AMB plant; the continuous closed loop is the reference for stability.
+/// one-axis AMB plant, both the near-optimal design and one 5 % above the optimal gamma. The
+/// closed-loop norms are printed for the report (the continuous design's performance is not kept:
+/// ZOH adds phase lag near the loop's crossover), and the discrete norm is checked by a sweep.
 #[test]
 fn discretised_controller_stabilises_the_sampled_amb_plant() {
-    let (plant, k) = design("amb_one_axis");
+    let (plant, k_opt) = design("amb_one_axis");
+    let gamma = hinf_synthesis(&plant, HinfOptions::default()).unwrap().gamma;
+    let k_backed_off = hinf_controller_at(&plant, 1.05 * gamma).unwrap();
     let ts = 1.0 / 8192.0;
     let pd = c2d_zoh(&plant.sys, ts).unwrap();
-    let kd = c2d_zoh(&k, ts).unwrap();
-    let cl = lft_lower(&pd, plant.nu, plant.ny, &kd).unwrap();
-    let radius = cl.poles().unwrap().iter().map(|p| p.norm()).fold(0.0, f64::max);
-    eprintln!("sampled AMB loop at 8192 Hz: spectral radius {radius:.6}");
-    assert!(cl.is_stable().unwrap(), "spectral radius {radius}");
+    for (label, k) in [("near-optimal", k_opt), ("5 % above optimal gamma", k_backed_off)] {
+        let kd = c2d_zoh(&k, ts).unwrap();
+        let cl = lft_lower(&pd, plant.nu, plant.ny, &kd).unwrap();
+        let radius = cl.poles().unwrap().iter().map(|p| p.norm()).fold(0.0, f64::max);
+        assert!(cl.is_stable().unwrap(), "{label}: spectral radius {radius}");
+        let continuous = lft_lower(&plant.sys, plant.nu, plant.ny, &k).unwrap();
+        let (norm_c, norm_d) = (hinf_norm(&continuous, 1e-9).unwrap().value, hinf_norm(&cl, 1e-9).unwrap().value);
+        // The discrete norm (bilinear map to continuous time) against a 20000-point sweep of
+        // sigma_max(G(e^{jwT})) up to Nyquist: the sweep can only fall short of the peak.
+        let nyquist = std::f64::consts::PI / ts;
+        let sweep = (0..20000)
+            .map(|i| cl.sigma_max_at(1e-2 * (nyquist / 1e-2f64).powf(i as f64 / 19999.0)).unwrap())
+            .fold(0.0, f64::max);
+        assert!(sweep <= norm_d * (1.0 + 1e-9) && sweep >= norm_d * (1.0 - 1e-3), "{label}: sweep {sweep} vs norm {norm_d}");
+        eprintln!("sampled AMB loop at 8192 Hz, {label} controller: spectral radius {radius:.6}, closed-loop norm {norm_d:.4} (sweep {sweep:.4}; continuous {norm_c:.4})");
+    }
 }

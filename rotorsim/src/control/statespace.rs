@@ -182,6 +182,8 @@ pub struct HinfNorm {
     pub value: f64,
     /// An upper bound: `value * (1 + 2 tol)` certified by a Hamiltonian with no imaginary eigenvalue.
     pub upper_bound: f64,
+    /// rad/s; `f64::INFINITY` when the norm is `sigma_max(D)`, attained at infinite frequency
+    /// (for a discrete system: `pi / T`, the Nyquist frequency).
     pub peak_frequency: f64,
 }
 
@@ -192,9 +194,28 @@ pub struct HinfNorm {
 /// Each step evaluates `sigma_max` at the midpoints of the imaginary eigenvalues, which raises the
 /// lower bound; it stops when `(1 + 2 tol)` times the lower bound gives no imaginary eigenvalue.
 /// Independent of the synthesis: it uses no Riccati equation.
+///
+/// Discrete systems are mapped by the bilinear transform `z = (1 + s)/(1 - s)`, which takes the
+/// unit circle onto the imaginary axis and keeps the norm: `A_c = (A - I)(A + I)^-1`,
+/// `B_c = sqrt(2) (A + I)^-1 B`, `C_c = sqrt(2) C (A + I)^-1`, `D_c = D - C (A + I)^-1 B`; the
+/// peak `w_c` maps back to `2 atan(w_c) / T` rad/s.
 pub fn hinf_norm(sys: &StateSpace, tol: f64) -> Result<HinfNorm, String> {
-    if sys.sample_time.is_some() {
-        return Err("hinf_norm: only continuous-time systems are supported".into());
+    if let Some(ts) = sys.sample_time {
+        if !sys.is_stable()? {
+            return Err("hinf_norm: the system is not stable (infinite H-infinity norm)".into());
+        }
+        let n = sys.order();
+        let a_plus_i_inv = inv(&(&sys.a + &eye(n)), "A + I (pole at z = -1)")?;
+        let r2 = std::f64::consts::SQRT_2;
+        let continuous = StateSpace {
+            a: &(&sys.a - &eye(n)) * &a_plus_i_inv,
+            b: scale(&(&a_plus_i_inv * &sys.b), r2),
+            c: scale(&(&sys.c * &a_plus_i_inv), r2),
+            d: &sys.d - &sys.c * &a_plus_i_inv * &sys.b,
+            sample_time: None,
+        };
+        let norm = hinf_norm(&continuous, tol)?;
+        return Ok(HinfNorm { peak_frequency: 2.0 * norm.peak_frequency.atan() / ts, ..norm });
     }
     if !sys.is_stable()? {
         return Err("hinf_norm: the system is not stable (infinite H-infinity norm)".into());
@@ -214,8 +235,7 @@ pub fn hinf_norm(sys: &StateSpace, tol: f64) -> Result<HinfNorm, String> {
         consider(pole.norm(), &mut best)?;
     }
     if n == 0 || p == 0 || m == 0 {
-        let peak = if best.1.is_finite() { best.1 } else { 0.0 };
-        return Ok(HinfNorm { value: best.0, upper_bound: best.0, peak_frequency: peak });
+        return Ok(HinfNorm { value: best.0, upper_bound: best.0, peak_frequency: best.1 });
     }
     for _ in 0..100 {
         let gamma = (1.0 + 2.0 * tol) * best.0.max(f64::MIN_POSITIVE);
@@ -234,8 +254,7 @@ pub fn hinf_norm(sys: &StateSpace, tol: f64) -> Result<HinfNorm, String> {
             .collect();
         omegas.sort_by(|x, y| x.partial_cmp(y).unwrap());
         if omegas.is_empty() {
-            let peak = if best.1.is_finite() { best.1 } else { 0.0 };
-            return Ok(HinfNorm { value: best.0, upper_bound: gamma, peak_frequency: peak });
+            return Ok(HinfNorm { value: best.0, upper_bound: gamma, peak_frequency: best.1 });
         }
         let before = best.0;
         if omegas.len() == 1 {
@@ -249,8 +268,7 @@ pub fn hinf_norm(sys: &StateSpace, tol: f64) -> Result<HinfNorm, String> {
         }
         if best.0 <= before {
             // Eigenvalues flagged imaginary by rounding only: the bound cannot rise further.
-            let peak = if best.1.is_finite() { best.1 } else { 0.0 };
-            return Ok(HinfNorm { value: best.0, upper_bound: gamma, peak_frequency: peak });
+            return Ok(HinfNorm { value: best.0, upper_bound: gamma, peak_frequency: best.1 });
         }
     }
     Err("hinf_norm: no convergence in 100 Hamiltonian steps".into())
@@ -277,6 +295,21 @@ mod tests {
             let exact = 1.0 / (2.0 * zeta * (1.0 - zeta * zeta).sqrt());
             assert!((norm.value - exact).abs() < 1e-8 * exact, "{w0} {zeta}: {} vs {exact}", norm.value);
             assert!((norm.peak_frequency - w0 * (1.0 - 2.0 * zeta * zeta).sqrt()).abs() < 1e-3 * w0);
+        }
+    }
+
+    /// Discrete first-order lag g/(z - p): peak g/(1 - |p|) at z = 1 for p > 0 and at the Nyquist
+    /// frequency (z = -1, w = pi/T) for p < 0.
+    #[test]
+    fn discrete_norm_matches_the_closed_form() {
+        let ts = 1e-3;
+        for &(p, peak_w) in &[(0.9, 0.0), (-0.9, std::f64::consts::PI / ts)] {
+            let mut g = ss(&[&[p]], &[&[1.0]], &[&[0.5]], &[&[0.0]]);
+            g.sample_time = Some(ts);
+            let norm = hinf_norm(&g, 1e-10).unwrap();
+            let exact = 0.5 / (1.0 - 0.9);
+            assert!((norm.value - exact).abs() < 1e-9 * exact, "p = {p}: {} vs {exact}", norm.value);
+            assert!((norm.peak_frequency - peak_w).abs() < 1e-3 / ts, "p = {p}: peak at {}", norm.peak_frequency);
         }
     }
 
