@@ -97,12 +97,48 @@ def mimo_rigid_rotor():
     return ct.augw(g, w1m, w2m), "rigid rotor on two AMBs (2x2, two unstable modes), m = 50 kg, J_t = 1.5 kg m^2, bearings at -0.3/+0.4 m; W1 = diag (s/2 + 800)/(s + 0.8), W2 = diag 2e-5 (s/a + 1)/(s/(100 a) + 1), a = 2 pi 300"
 
 
+def mimo_flexible_rotor():
+    # The rigid rotor above plus four lightly damped bending modes (zeta = 0.005 at 600, 1500,
+    # 2800 and 4500 rad/s) seen by both sensors and both bearings with fixed mode-shape values:
+    # a 12-state plant, 16 states with the weights, of the kind the thesis designs on.
+    m, jt, k_s, k_i = 50.0, 1.5, -2.386e6, 563.2
+    t = np.array([[1.0, -0.3], [1.0, 0.4]])
+    minv = np.diag([1.0 / m, 1.0 / jt])
+    kq = minv @ t.T @ (-k_s * t)
+    bq = minv @ t.T * k_i
+    omegas = [600.0, 1500.0, 2800.0, 4500.0]
+    shapes = np.array([[0.8, -0.6], [-0.5, 0.9], [0.7, 0.4], [-0.3, -0.8]])  # mode x bearing, per unit modal mass
+    n_r, n_f = 2, len(omegas)
+    n = 2 * (n_r + n_f)
+    a = np.zeros((n, n))
+    b = np.zeros((n, 2))
+    c = np.zeros((2, n))
+    a[0:2, 2:4] = np.eye(2)
+    a[2:4, 0:2] = kq
+    b[2:4, :] = bq
+    c[:, 0:2] = t
+    for i, w in enumerate(omegas):
+        p, v = 4 + 2 * i, 5 + 2 * i
+        a[p, v] = 1.0
+        a[v, p] = -w * w
+        a[v, v] = -2 * 0.005 * w
+        b[v, :] = shapes[i] * k_i / m
+        c[:, p] = shapes[i]
+    g = ct.ss(a, b, c, np.zeros((2, 2)))
+    w1 = performance_weight(2.0, 800.0, 1e-3)
+    w2 = weight(2e-5, 2 * math.pi * 300.0, 100.0)
+    w1m = ct.append(ct.ss(w1), ct.ss(w1))
+    w2m = ct.append(ct.ss(w2), ct.ss(w2))
+    return ct.augw(g, w1m, w2m), "rigid rotor on two AMBs plus four bending modes (zeta 0.005 at 600, 1500, 2800, 4500 rad/s), 2x2, 12 plant states; weights as mimo_rigid_rotor"
+
+
 PROBLEMS = {
     "siso_textbook": siso_textbook,
     "amb_one_axis": amb_one_axis,
     "siso_biproper_d22": siso_biproper_d22,
     "mimo_distillation": mimo_distillation,
     "mimo_rigid_rotor": mimo_rigid_rotor,
+    "mimo_flexible_rotor": mimo_flexible_rotor,
 }
 
 

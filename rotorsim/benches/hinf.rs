@@ -15,7 +15,7 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::time::Instant;
 
-const FIXTURES: [&str; 5] = ["siso_textbook", "amb_one_axis", "siso_biproper_d22", "mimo_distillation", "mimo_rigid_rotor"];
+const FIXTURES: [&str; 6] = ["siso_textbook", "amb_one_axis", "siso_biproper_d22", "mimo_distillation", "mimo_rigid_rotor", "mimo_flexible_rotor"];
 
 fn best_of<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     let mut best = f64::INFINITY;

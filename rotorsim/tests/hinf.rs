@@ -83,6 +83,12 @@ fn mimo_rigid_rotor_matches_sb10ad() {
     check("mimo_rigid_rotor");
 }
 
+/// 2x2 rigid rotor plus four lightly damped bending modes: 16 states with the weights.
+#[test]
+fn mimo_flexible_rotor_matches_sb10ad() {
+    check("mimo_flexible_rotor");
+}
+
 /// One-state plant `x' = a x + w + b2 u`, `z = x + d12 u`, `y = x + d21 w` (first-principles cases
 /// where an assumption of the two-Riccati theory fails).
 fn one_state_plant(a: f64, b2: f64, d12: f64, d21: f64) -> String {

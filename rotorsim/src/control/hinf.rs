@@ -202,11 +202,14 @@ fn normalise(p: &AugmentedPlant) -> Result<Normalised, String> {
     })
 }
 
-/// True when `m` has an eigenvalue within `1e-8` (relative) of the imaginary axis.
+/// True when the Hamiltonian `m` has an eigenvalue on the imaginary axis: `|Re| <= 1e-8 |lambda|`
+/// (a damping ratio of 1e-8; rotor modes have 1e-4 and more) or within rounding of zero,
+/// `100 eps |m|_F`. A threshold relative to `|m|` alone flagged the bending modes of the flexible
+/// rotor fixture, whose Hamiltonian has norm 9e9 from the weights' fast poles.
 fn has_imaginary_axis_eigenvalue(m: &Mat<f64>) -> Result<bool, String> {
     let ev = m.eigenvalues().map_err(|e| format!("eigenvalues failed: {e:?}"))?;
-    let scale = fro(m);
-    Ok(ev.iter().any(|l| l.re.abs() <= 1e-8 * (scale + l.norm())))
+    let floor = 100.0 * f64::EPSILON * fro(m);
+    Ok(ev.iter().any(|l| l.re.abs() <= 1e-8 * l.norm() + floor))
 }
 
 /// PBH test: every eigenvalue `lambda` of `A` with `Re >= 0` must satisfy
@@ -228,7 +231,9 @@ fn stabilisable(a: &Mat<f64>, b: &Mat<f64>) -> Result<bool, String> {
             }
         });
         let s = pbh.singular_values().map_err(|e| format!("PBH SVD failed: {e:?}"))?;
-        if !(s[n - 1] > 1e-10 * scale) {
+        // 1e-12 relative: a truly uncontrollable mode gives ~n eps; physical units make honest
+        // ones small too (a flexible-rotor plant in m and m/s measured 2e-10 relative).
+        if !(s[n - 1] > 1e-12 * scale) {
             return Ok(false);
         }
     }

@@ -249,7 +249,10 @@ pub fn hinf_norm(sys: &StateSpace, tol: f64) -> Result<HinfNorm, String> {
         let h_norm = fro(&h);
         let mut omegas: Vec<f64> = ev
             .iter()
-            .filter(|l| l.im >= 0.0 && l.re.abs() <= 1e-9 * (h_norm + l.norm()))
+            // Generous on purpose: a spurious candidate only costs an evaluation, while every
+            // true one raises the bound (sigma_max = gamma there). A tighter 1e-6 |lambda| +
+            // 100 eps |H| missed a true one on a sampled AMB loop (norm 44.67 vs a sweep's 45.13).
+            .filter(|l| l.im >= 0.0 && l.re.abs() <= 1e-6 * l.norm() + 1e-9 * h_norm)
             .map(|l| l.im)
             .collect();
         omegas.sort_by(|x, y| x.partial_cmp(y).unwrap());
