@@ -17,10 +17,11 @@
 //!    feasible gamma found (see `HinfOptions::final_gamma_margin`).
 //!
 //! A gamma counts as feasible only when both Riccati solutions meet the solver's full accuracy
-//! (relative residual below 1e-9). Within about 1e-5 of the optimum X grows without bound and
-//! that accuracy is lost; accepting such gammas (tried: residual 1e-6) moved gamma closer to
-//! SB10AD's but gave controllers whose closed-loop norm exceeded gamma by a few 1e-6, as
-//! SB10AD's own controller does. The strict test keeps `||F_l(P, K)|| <= gamma` true.
+//! (relative residual below 1e-9). Close to the optimum X grows without bound, so gammas that
+//! SB10AD still accepts are rejected here (the largest rejected gamma was up to 7e-6 above
+//! SB10AD's optimum on the fixtures). Accepting residuals up to 1e-6 instead gave controllers
+//! whose closed-loop norm exceeded gamma by a few 1e-6, as SB10AD's own controllers do (hinfsyn's
+//! closed loop exceeds its gamma by 8e-4 on the one-axis AMB fixture).
 
 use super::care::{min_symmetric_eigenvalue, solve_care_factored, Quadratic};
 use super::dense::*;
