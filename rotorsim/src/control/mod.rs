@@ -5,6 +5,9 @@
 //! Everything is dense and built on faer; no solver is borrowed from another library, so that the
 //! references the tests compare with (python-control / SLICOT) stay independent.
 
+// Checks are written `!(x < bound)` on purpose: a NaN must fail them.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod balred;
 pub mod care;
 pub mod hinf;
