@@ -36,3 +36,30 @@ def test_fixture_is_what_slycot_computes(path):
     assert ref.feasible(plant, f["nu"], f["ny"], f["gamma_opt_feasible"])
     assert not ref.feasible(plant, f["nu"], f["ny"], f["gamma_opt_infeasible"])
     assert f["gamma_opt_feasible"] - f["gamma_opt_infeasible"] <= 2e-9 * f["gamma_opt_feasible"]
+
+
+@pytest.mark.parametrize("path", FIXTURES, ids=[p.stem for p in FIXTURES])
+def test_rotorfmu_design_hinf_matches_slycot(path, tmp_path):
+    """End to end: `rotorfmu design hinf` on the plant file gives SB10AD's optimal gamma (to
+    1e-3 relative, the issue's bound; the synthesis stops 1e-5 above its smallest feasible
+    gamma), a stable closed loop, and an independently computed closed-loop norm below gamma."""
+    import control as ct
+    import subprocess
+
+    report_path = tmp_path / "report.json"
+    subprocess.run([str(ROOT / "target" / "release" / "rotorfmu"), "design", "hinf", str(path), "-o", str(report_path)],
+                   check=True, capture_output=True)
+    report = json.loads(report_path.read_text())
+    f = json.loads(path.read_text())
+    plant = ct.ss(np.array(f["A"]), np.array(f["B"]), np.array(f["C"]), np.array(f["D"]))
+    _, _, gamma_slycot, _ = ct.hinfsyn(plant, f["ny"], f["nu"])
+    optimum = f["gamma_opt_feasible"]
+    assert abs(report["gamma"] / optimum - 1) < 1e-3, (report["gamma"], optimum)
+    assert report["gamma"] <= float(gamma_slycot) * (1 + 1e-3)
+    assert report["closed_loop_spectral_abscissa"] < 0
+    assert report["closed_loop_hinf_norm"] <= report["gamma"] * (1 + 1e-6)
+    # The controller in the report closes a loop whose norm python-control computes the same.
+    k = report["controller"]
+    controller = ct.ss(np.array(k["A"]), np.array(k["B"]), np.array(k["C"]), np.array(k["D"]))
+    closed = plant.lft(controller)  # lower LFT: the controller's inputs and outputs set the sizes
+    assert float(ct.norm(closed, p="inf")) == pytest.approx(report["closed_loop_hinf_norm"], rel=1e-4)

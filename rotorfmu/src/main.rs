@@ -12,6 +12,7 @@ use std::process::ExitCode;
 use fmi2_export::descfile::{DescriptionFile, RESOURCE_FILE};
 use fmi2_export::ffi::{DESCRIBE_DOCUMENTATION, DESCRIBE_MODEL_DESCRIPTION};
 
+mod design;
 mod figures;
 mod plot;
 mod rotor_commands;
@@ -38,6 +39,10 @@ usage:
            [--csv FILE] [--plot FILE.svg|FILE.png]
       Receptance from a z force at one station to the z and y displacement at another
       (complex, per frequency in Hz), columns freq_hz,re_zz,im_zz,re_yz,im_yz,abs_zz,phase_zz_deg.
+  rotorfmu design hinf <plant.json> [-o <report.json>]
+      H-infinity synthesis (two Riccati equations, gamma iteration) on a generic augmented plant:
+      JSON with A, B, C, D (arrays of rows) and the channel sizes nw, nu, nz, ny. Reports gamma,
+      the closed loop's H-infinity norm computed independently, and the controller u = K y.
   rotorfmu plot-amb <out.svg|out.png>
       Force-current and force-displacement characteristics of the thesis bearing: nonlinear
       (2.8), saturated (2.14) and linearised (2.10), as thesis Fig. 2.6.";
@@ -107,9 +112,13 @@ const FLAGS: &[&str] = &["--shapes"];
 
 fn parse_args() -> Result<Args, String> {
     let mut args = std::env::args().skip(1);
-    let command = args.next().ok_or(USAGE)?;
+    let mut command = args.next().ok_or(USAGE)?;
     if command == "-h" || command == "--help" {
         return Err(USAGE.into());
+    }
+    if command == "design" {
+        let kind = args.next().ok_or_else(|| format!("design: which design? (hinf)\n{USAGE}"))?;
+        command = format!("design {kind}");
     }
     let mut file = None;
     let mut output = None;
@@ -204,7 +213,9 @@ fn run() -> Result<(), String> {
         "campbell" => return rotor_commands::campbell(&args.file, &args.options),
         "modes" => return rotor_commands::modes(&args.file, &args.options),
         "frf" => return rotor_commands::frf(&args.file, &args.options),
-        _ => {}
+        "design hinf" => return design::hinf(&args.file, args.output.as_deref()),
+        "describe" | "export" => {}
+        other => return Err(format!("unknown command '{other}'\n{USAGE}")),
     }
     let path = &args.file;
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
