@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Thesis test rig rotor, free: the AMB forces come in at amb_de and amb_nde" guid="{8093551c-a1a2-8654-7c54-20d65fb222c4}" description="Flexible rotor finite-element model (Timoshenko beams, rigid disks, linear bearings, gyroscopics, internal damping), modally reduced on the Omega = 0 basis with speed-dependent reduced matrices and integrated exactly over each communication step. Forces are those acting on the rotor; displacements are relative to the housing." version="0.1.0" generationTool="rotorfmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Thesis test rig rotor, free: the AMB forces come in at amb_de and amb_nde" guid="{c2420adb-71db-1afc-149d-6bf69013c9f9}" description="Flexible rotor finite-element model (Timoshenko beams, rigid disks, linear bearings, gyroscopics, internal damping), modally reduced on the Omega = 0 basis with speed-dependent reduced matrices and integrated exactly over each communication step. Forces are those acting on the rotor; displacements are relative to the housing." version="0.1.0" generationTool="rotorfmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="rotor" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -35,7 +35,7 @@
   <DefaultExperiment startTime="0" stopTime="1" stepSize="1.220703125e-4"/>
   <VendorAnnotations>
     <Tool name="rotorfmu">
-      <Description file="resources/description.toml" sha256="a6b2955f54aee6b92affa846e71af8124ea496ceda2d7a115c6e42925ed9decb"/>
+      <Description file="resources/description.toml" sha256="6a2eccd2627f37e978535909cf882cc2ab31950b427ae9b3ee80f19f13e9bedd"/>
     </Tool>
   </VendorAnnotations>
   <ModelVariables>

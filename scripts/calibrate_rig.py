@@ -67,6 +67,10 @@ FIXED_ANCHORS = (1, 4, 5, 11, 12, 15)
 
 F_TARGET = np.array([12.76, 18.84, 69.58, 158.49])  # modes 1, 2, 4, 5 at Omega = 0 [Hz]
 TARGET_MODES = (1, 2, 4, 5)
+# Internal (material and joint) damping of the shaft, viscous (2.35): damping ratio eta_v w / 2,
+# 0.0094 at the 752 Hz bending mode, 3e-4 at 25 Hz. Without it the non-collocated PD bearings
+# destabilise the 752 Hz mode (spillover), which the rig did not show (docs/RIG.md).
+ETA_V = 4.0e-6
 FMU_MODES = 20  # retained modes of configs/rig.toml (the free rotor of the FMU)
 TOL_FREQ = 0.005  # stage-2 band on each relative frequency error (the brief asks for 2 %)
 LMIN, LMAX = 0.05, 0.30
@@ -104,7 +108,8 @@ def rig_toml(lengths, disk_nodes, header="", pd_bearings=True):
         o.append('model_name = "Thesis test rig on PD-equivalent bearings k = 1 MN/m, d = 3500 Ns/m"\n\n')
     else:
         o.append('model_name = "Thesis test rig rotor, free: the AMB forces come in at amb_de and amb_nde"\n\n')
-    o.append("[model]\ntheory = \"timoshenko\"          # shear factor: the solid-section default\n\n")
+    o.append("[model]\ntheory = \"timoshenko\"          # shear factor: the solid-section default\n")
+    o.append(f"eta_v = {ETA_V:.1e}                  # internal damping of the built-up rotor [s]; see docs/RIG.md (spillover)\n\n")
     if not pd_bearings:
         o.append(f"[model.reduction]\nmodes = {FMU_MODES}                     # 4 rigid-body + 16 bending modes: 8 per plane, up to 752 Hz\n\n")
     o.append("[[model.materials]]\nname = \"steel\"\nE = 206.4e9\n")

@@ -167,8 +167,9 @@ def test_rig_rotor_runs_in_libcosim_as_in_fmpy():
     """The free rig rotor (configs/rig.toml, 20 modes) spinning at 151 rad/s with an unbalance on
     the non-driven-end disk and a force at the NDE magnet, in libcosim and in fmpy: the same FMU
     and inputs must give the same trajectory. libcosim's step sizes come from a nanosecond clock
-    and differ from fmpy's in the last bits; the FMU reuses its step matrices within 1e-12
-    relative, so the runs agree to about that (1e-9 asserted)."""
+    and differ from fmpy's in the last bits; the FMU reuses its step matrices for step sizes
+    within 1e-7 relative, so both runs use the matrices of their first step, which agree to
+    rounding (1e-9 asserted)."""
     from fmpy import simulate_fmu
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level

@@ -277,6 +277,7 @@ impl Amb {
             low_pass_step(self.filtered_force[0], target[0], w, h),
             low_pass_step(self.filtered_force[1], target[1], w, h),
         ];
+        crate::linalg::flush_tiny(&mut self.filtered_force);
         Ok(())
     }
 

@@ -543,6 +543,7 @@ impl Controller {
             };
         }
         self.state[..n].copy_from_slice(&self.next_state);
+        crate::linalg::flush_tiny(&mut self.state[..n]);
         if integrate {
             for (k, g) in self.integrators.iter().enumerate() {
                 let r = self.input[g.input];
@@ -573,7 +574,7 @@ impl Controller {
             }
             None => {
                 if let Law::Linear { law, continuous: Some((lti, cached_h)) } = &mut self.law {
-                    if !((*cached_h - h).abs() <= 1e-12 * h) {
+                    if !crate::linalg::same_step_size(*cached_h, h) {
                         let (phi, gamma) = lti.zoh(h);
                         *law = StepLaw::new(&phi, &gamma, &lti.c, &lti.d);
                         *cached_h = h;

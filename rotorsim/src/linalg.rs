@@ -149,3 +149,34 @@ mod dot_tests {
         }
     }
 }
+
+/// Below this magnitude a state value is set to zero ([`flush_tiny`]).
+pub const TINY: f64 = 1e-250;
+
+/// Sets values below [`TINY`] to zero. A decaying response would otherwise reach subnormal
+/// numbers, whose arithmetic is up to a hundred times slower on x86: a rotor left at rest for a
+/// few simulated seconds slowed a co-simulation tenfold. Changing the FPU's flush-to-zero mode
+/// instead would change the master's floating-point environment too.
+#[inline]
+pub fn flush_tiny(values: &mut [f64]) {
+    for v in values {
+        if v.abs() < TINY {
+            *v = 0.0;
+        }
+    }
+}
+
+/// Relative difference below which two communication step sizes count as the same, so cached
+/// step matrices are reused. Masters that count time in integers (libcosim: nanoseconds) pass
+/// `h` as a difference of two doubles near `t`, which wanders by `ulp(t) / h` relative: 1e-12 at
+/// t = 0.5 s for h = 1e-4 s, 2e-8 at t = 1e4 s. With a tighter tolerance every step of a long run
+/// would recompute its exponential (a thousand steps' worth of work). The error of reusing
+/// matrices for a step that differs by 1e-7 relative is that much of one step, and the
+/// differences average out, since the master's times themselves are exact.
+pub const SAME_STEP_SIZE: f64 = 1e-7;
+
+/// Whether step sizes `a` and `b` count as the same ([`SAME_STEP_SIZE`]).
+#[inline]
+pub fn same_step_size(a: f64, b: f64) -> bool {
+    (a - b).abs() <= SAME_STEP_SIZE * a.abs()
+}

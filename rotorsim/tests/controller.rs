@@ -299,3 +299,52 @@ fn pd_in_closed_loop_with_the_bearing_gives_the_designed_stiffness() {
     assert!(ry.abs() < 1e-9, "no motion across the force: {ry:e}");
     assert!(peak < 2.5e-4 && late_peak < 1e-7, "peak {peak:e}, late oscillation {late_peak:e}");
 }
+
+/// The thesis rig (configs/rig.toml, 20 modes) on the thesis bearings, linearised, under the PD
+/// controller of configs/rig-pd-controller.toml at 8192 Hz: an impulse at the non-driven end
+/// must die out (the PD-equivalent model configs/rig-pd.toml has all modes damped).
+#[test]
+fn rig_pd_closed_loop_is_stable() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let text = std::fs::read_to_string(root.join("configs/rig-pd-controller.toml")).unwrap();
+    let mut c = controller(&text);
+    let rotor_text = std::fs::read_to_string(root.join("configs/rig.toml")).unwrap();
+    let model = RotorModel::assemble(&RotorConfig::from_toml(&rotor_text).unwrap()).unwrap();
+    let mut rotor = RotorStepper::new(ReducedRotor::new(&model, Reduction::Modes(20)).unwrap());
+    let params = AmbParameters { force_law: ForceLaw::Linearised, saturate: false, i_g: 0.0, ..AmbParameters::thesis() };
+    let mut ambs = [Amb::new(params.clone()).unwrap(), Amb::new(params).unwrap()];
+    let station = |n: &str| model.station(n).unwrap().clone();
+    let (de, nde, s5, s11, tip) = (station("amb_de"), station("amb_nde"), station("s5"), station("s11"), station("nde"));
+    let h = 1.0 / 8192.0;
+    c.set_input(&[[0.0; 2], [0.0; 2]]);
+    c.initialize(0.0, true);
+    let mut force = vec![0.0; 20];
+    let mut history = Vec::new();
+    let unbalance = vec![(0.0, 0.0); model.unbalances.len()];
+    for k in 0..(1.5 / h) as usize {
+        let motion = |r: &RotorStepper, s: &rotorsim::rotor::model::StationDofs| [r.dof_motion(s.rz).0, r.dof_motion(s.ry).0];
+        let currents = [[c.output()[0], c.output()[1]], [c.output()[2], c.output()[3]]];
+        for (amb, (s, i)) in ambs.iter_mut().zip([(&de, currents[0]), (&nde, currents[1])]) {
+            amb.step(i, motion(&rotor, s), h).unwrap();
+        }
+        force.iter_mut().for_each(|f| *f = 0.0);
+        for (amb, s) in ambs.iter().zip([&de, &nde]) {
+            let [fz, fy] = amb.force_on_rotor();
+            rotor.add_force(s.rz, fz, &mut force);
+            rotor.add_force(s.ry, fy, &mut force);
+        }
+        if (k as f64) * h < 0.015 {
+            rotor.add_force(tip.rz, 4.0, &mut force);
+        }
+        rotor.step(0.0, 0.0, h, &force, &unbalance);
+        c.set_input(&[motion(&rotor, &s5), motion(&rotor, &s11)]);
+        c.step(k as f64 * h, h, 0.0, true);
+        history.push((motion(&rotor, &tip)[0], motion(&rotor, &de)[0], motion(&rotor, &nde)[0]));
+    }
+    for (k, (tip, de, nde)) in history.iter().enumerate().step_by(820) {
+        println!("{:.3} s: nde {tip:+.3e} amb_de {de:+.3e} amb_nde {nde:+.3e}", k as f64 * h);
+    }
+    let peak = history.iter().fold(0.0f64, |m, x| m.max(x.0.abs()));
+    let last = history.last().unwrap().0.abs();
+    assert!(last < 1e-3 * peak, "residual {last:e} of peak {peak:e}");
+}

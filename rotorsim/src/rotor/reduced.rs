@@ -23,7 +23,7 @@
 //! Cache policy, for speed `Omega` and step `h`:
 //! - At a fixed speed (this step's `Omega` equals the previous step's) the step matrices of that
 //!   exact `(Omega, h)` are computed once (an exponential of size `5 N`, about a millisecond for
-//!   N = 20) and reused while both stay the same (`h` within 1e-12 relative): no work and no
+//!   N = 20) and reused while both stay the same (`h` within `linalg::SAME_STEP_SIZE`): no work and no
 //!   allocation per step.
 //! - While the speed changes from step to step (run-up, run-down), the step matrices are
 //!   interpolated in `Omega` from a table over `[-omega_max, omega_max]` built once per step size
@@ -320,10 +320,8 @@ impl RotorStepper {
     }
 
     fn ensure_matrices(&mut self, omega: f64, h: f64) {
-        // Masters that count time in integers (libcosim: nanoseconds) pass step sizes that differ
-        // in the last bits from step to step; reusing the matrices within 1e-12 relative changes
-        // the result by that much, while a fresh exponential costs a thousand steps.
-        let fresh = matches!(&self.cache, Some(m) if m.omega.to_bits() == omega.to_bits() && (m.h - h).abs() <= 1e-12 * m.h);
+        // Step sizes that differ in the last bits (integer-time masters) reuse the matrices.
+        let fresh = matches!(&self.cache, Some(m) if m.omega.to_bits() == omega.to_bits() && crate::linalg::same_step_size(m.h, h));
         if !fresh {
             let rows = self.step_matrices(omega, h);
             self.cache = Some(StepMatrices { omega, h, rows });
@@ -336,10 +334,14 @@ impl RotorStepper {
     fn build_speed_table(&mut self, h: f64) {
         let max_speed = self.table_max_speed;
         // Quadratic interpolation error ~ 0.064 (spacing * h * a)^3 relative, a = |dA/dOmega|.
+        // Measured in the balanced coordinates the exponential uses (displacements scaled by
+        // the modal frequency): there the circulatory part of dA/dOmega is eta_v w, not eta_v w^2.
         let a0 = self.rotor.state_matrix(0.0);
         let a1 = self.rotor.state_matrix(1.0);
+        let n = self.rotor.modes;
+        let scale: Vec<f64> = (0..2 * n).map(|i| if i < n { self.rotor.stiffness[(i, i)].abs().sqrt().max(1.0) } else { 1.0 }).collect();
         let rate = (0..a0.nrows())
-            .map(|r| (0..a0.ncols()).map(|c| (a1[(r, c)] - a0[(r, c)]).abs()).sum::<f64>())
+            .map(|r| (0..a0.ncols()).map(|c| (a1[(r, c)] - a0[(r, c)]).abs() * scale[r] / scale[c]).sum::<f64>())
             .fold(1.0, f64::max);
         let mut spacing = (SPEED_TABLE_TOLERANCE / 0.064).cbrt() / (h * rate);
         loop {
@@ -372,10 +374,10 @@ impl RotorStepper {
     pub fn step(&mut self, omega: f64, omega_dot: f64, h: f64, modal_force: &[f64], unbalance: &[(f64, f64)]) {
         let n = self.rotor.modes;
         let s = 2 * n;
-        let exact_ready = matches!(&self.cache, Some(m) if m.omega.to_bits() == omega.to_bits() && (m.h - h).abs() <= 1e-12 * m.h);
+        let exact_ready = matches!(&self.cache, Some(m) if m.omega.to_bits() == omega.to_bits() && crate::linalg::same_step_size(m.h, h));
         let ramp = !self.previous_omega.is_nan() && self.previous_omega.to_bits() != omega.to_bits();
         let use_table = ramp && !exact_ready && self.table_max_speed > 0.0 && omega.abs() <= self.table_max_speed;
-        if use_table && !matches!(&self.table, Some(t) if (t.h - h).abs() <= 1e-12 * t.h) {
+        if use_table && !matches!(&self.table, Some(t) if crate::linalg::same_step_size(t.h, h)) {
             self.build_speed_table(h);
         }
         if !use_table {
@@ -415,6 +417,7 @@ impl RotorStepper {
                 *next = dot(row, &self.input);
             }
         }
+        crate::linalg::flush_tiny(&mut self.state);
         self.angle += omega * h;
     }
 
