@@ -391,8 +391,10 @@ impl RotorStepper {
         self.input[..s].copy_from_slice(&self.state);
         self.input[s..s + n].copy_from_slice(modal_force);
         self.input[s + n..].fill(0.0);
+        let mut rotating_force = false;
         for (d, &(me, phase)) in unbalance.iter().enumerate() {
-            if me != 0.0 {
+            if me != 0.0 && rotating != c64::new(0.0, 0.0) {
+                rotating_force = true;
                 let q = c64::new(me * phase.cos(), me * phase.sin()) * rotating;
                 for (k, &shape) in self.rotor.unbalance_shapes[d].iter().enumerate() {
                     let force = shape * q;
@@ -402,19 +404,21 @@ impl RotorStepper {
             }
         }
         let width = s + 3 * n;
+        // Without a rotating force the Hc, Hs columns multiply zeros: skip them (2 of 5 blocks).
+        let used = if rotating_force { width } else { s + n };
+        let input = &self.input[..used];
         if use_table {
             let table = self.table.as_ref().expect("built above");
             let (first, w) = table.stencil(omega).expect("omega is inside the table");
             let [a, b, c] = [&table.entries[first], &table.entries[first + 1], &table.entries[first + 2]];
             for (r, next) in self.state.iter_mut().enumerate() {
-                let span = r * width..(r + 1) * width;
-                *next = w[0] * dot(&a[span.clone()], &self.input) + w[1] * dot(&b[span.clone()], &self.input) + w[2] * dot(&c[span], &self.input);
+                let span = r * width..r * width + used;
+                *next = w[0] * dot(&a[span.clone()], input) + w[1] * dot(&b[span.clone()], input) + w[2] * dot(&c[span], input);
             }
         } else {
             let m = self.cache.as_ref().expect("ensured above");
             for (r, next) in self.state.iter_mut().enumerate() {
-                let row = &m.rows[r * width..(r + 1) * width];
-                *next = dot(row, &self.input);
+                *next = dot(&m.rows[r * width..r * width + used], input);
             }
         }
         crate::linalg::flush_tiny(&mut self.state);
