@@ -23,7 +23,9 @@
 //! acceleration in the unbalance force is the speed change of the previous step divided by its
 //! length. Not modelled: housing rotations, gravity (apply it as a station force).
 
-use fmi2_export::{Decl, Model, ModelInfo, RealVar, StepError, TableBuilder, Values, VariableTable};
+use fmi2_export::{BooleanVar, Decl, Model, ModelInfo, RealVar, StepError, TableBuilder, Values, VariableTable};
+use rotorsim::contact::Contact;
+use rotorsim::rotor::contact_stepper::{ContactRotorStepper, StepInputs};
 use rotorsim::rotor::config::{Role, RotorConfig};
 use rotorsim::rotor::reduced::{ReducedRotor, Reduction, RotorStepper};
 use rotorsim::rotor::model::BASE_MOTION;
@@ -44,13 +46,22 @@ enum Eccentricity {
     Fixed { eps: f64, phase: f64 },
 }
 
+/// Outputs of an auxiliary bearing integrated inside the FMU (`[[model.contacts]]`).
+struct ContactIo {
+    fcz: RealVar,
+    fcy: RealVar,
+    fr: RealVar,
+    in_contact: BooleanVar,
+}
+
 struct DiskIo {
     mass: f64,
     eccentricity: Eccentricity,
 }
 
 pub struct RotorFmu {
-    stepper: RotorStepper,
+    stepper: ContactRotorStepper,
+    contacts: Vec<ContactIo>,
     stations: Vec<StationIo>,
     disks: Vec<DiskIo>,
     omega: RealVar,
@@ -64,7 +75,6 @@ pub struct RotorFmu {
     previous_step: f64,
     modal_force: Vec<f64>,
     unbalance: Vec<(f64, f64)>,
-    backup: Vec<f64>,
     /// Station shapes by mode: entry `k * 2S + 2 i (+1)` is the r_z (r_y) of station `i` in mode
     /// `k`, so each mode's column over all stations is contiguous.
     shapes_by_mode: Vec<f64>,
@@ -74,7 +84,7 @@ pub struct RotorFmu {
 
 impl std::fmt::Debug for RotorFmu {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "RotorFmu({} modes, {} stations, {} disks)", self.stepper.rotor.modes, self.stations.len(), self.disks.len())
+        write!(f, "RotorFmu({} modes, {} stations, {} disks)", self.stepper.linear.rotor.modes, self.stations.len(), self.disks.len())
     }
 }
 
@@ -91,7 +101,7 @@ fn describe_role(role: Role) -> &'static str {
 impl RotorFmu {
     fn write_outputs(&mut self, v: &mut Values) {
         let housing = self.base.map(|b| v[b]);
-        let (eta, rate) = self.stepper.state().split_at(self.stepper.rotor.modes);
+        let (eta, rate) = self.stepper.linear.state().split_at(self.stepper.linear.rotor.modes);
         // All station displacements and velocities at once, mode by mode: each mode adds its
         // shape column times its coordinate (contiguous, vectorised), instead of one short dot
         // product per output.
@@ -112,7 +122,17 @@ impl RotorFmu {
                 v[*var] = value - base;
             }
         }
-        v[self.phi] = self.stepper.angle;
+        v[self.phi] = self.stepper.linear.angle;
+        for (io, force) in self.contacts.iter().zip(&self.stepper.forces) {
+            v[io.fcz] = force.on_rotor[0];
+            v[io.fcy] = force.on_rotor[1];
+            v[io.fr] = force.radial;
+            v[io.in_contact] = force.in_contact;
+        }
+    }
+
+    fn housing(&self, v: &Values) -> [f64; 4] {
+        self.base.map(|b| v[b])
     }
 }
 
@@ -140,6 +160,12 @@ impl Model for RotorFmu {
         let model = RotorModel::assemble(config)?;
         let reduced = ReducedRotor::new(&model, Reduction::from_config(config))?;
         let stepper = RotorStepper::new(reduced);
+        let mut contact_models = Vec::new();
+        for c in &config.contacts {
+            let station = model.station(&c.station).ok_or_else(|| format!("contact station {} not in the model", c.station))?;
+            let contact = Contact::new(c.parameters()?).map_err(|e| e.to_string())?;
+            contact_models.push((contact, station.rz, station.ry));
+        }
         let mut t = TableBuilder::new();
         let omega = t.real(Decl::input("Omega", "Rotor speed; positive turns the rotor from +z towards +y").unit("rad/s").display("rpm").start(0.0));
         let omega_max = t.real(
@@ -222,6 +248,36 @@ impl Model for RotorFmu {
             io.push(StationIo { shape, force, outputs });
         }
         let phi = t.real(Decl::output("phi", "Rotor angle, the integral of Omega from 0").unit("rad").initially_depends_on::<&str>(&[]));
+        // Contact outputs last, so that a rotor without contacts keeps its interface.
+        let housing_position = ["base.rz", "base.ry"];
+        let housing_motion = ["base.rz", "base.ry", "base.vz", "base.vy"];
+        let contacts = config
+            .contacts
+            .iter()
+            .map(|c| {
+                let node = model.station(&c.station).map_or(0, |s| s.node);
+                let real = |t: &mut TableBuilder, q: &str, what: &str| {
+                    t.real(
+                        Decl::output(&format!("{}.{q}", c.station), &format!("{what} (auxiliary bearing at node {node}, integrated inside the FMU)"))
+                            .unit("N")
+                            .feedthrough(&housing_motion)
+                            .initially_depends_on(&housing_motion),
+                    )
+                };
+                ContactIo {
+                    fcz: real(&mut t, "Fcz", "Contact force on the rotor along z, the negated (2.21)"),
+                    fcy: real(&mut t, "Fcy", "Contact force on the rotor along y, the negated (2.21)"),
+                    fr: real(&mut t, "Fr", "Radial contact force F_cr >= 0 (2.17 or the penalty law, with damping)"),
+                    in_contact: t.boolean(
+                        // Boolean: FMI 2.0 allows `continuous` only for Reals.
+                        Decl::output(&format!("{}.in_contact", c.station), "Journal beyond the clearance circle: |r - r^AJ| > s_c")
+                            .discrete()
+                            .feedthrough(&housing_position)
+                            .initially_depends_on(&housing_position),
+                    ),
+                }
+            })
+            .collect();
         let unbalance = vec![(0.0, 0.0); disks.len()];
         let count = 2 * io.len();
         let mut shapes_by_mode = vec![0.0; modes * count];
@@ -234,7 +290,8 @@ impl Model for RotorFmu {
         Ok((
             t.build(),
             RotorFmu {
-                stepper,
+                stepper: ContactRotorStepper::new(stepper, contact_models),
+                contacts,
                 stations: io,
                 disks,
                 omega,
@@ -246,7 +303,6 @@ impl Model for RotorFmu {
                 previous_step: f64::NAN,
                 modal_force: vec![0.0; modes],
                 unbalance,
-                backup: vec![0.0; 2 * modes],
                 shapes_by_mode,
                 motion: vec![0.0; 2 * count],
             },
@@ -255,18 +311,25 @@ impl Model for RotorFmu {
 
     fn initialize(&mut self, v: &mut Values) -> Result<(), String> {
         // At rest in the undeformed position, angle 0.
-        let zero = vec![0.0; self.stepper.state().len()];
-        self.stepper.set_state(&zero);
-        self.stepper.angle = 0.0;
-        self.stepper.set_speed_table(v[self.omega_max]);
-        self.stepper.set_previous_speed(f64::NAN);
+        let zero = vec![0.0; self.stepper.linear.state().len()];
+        self.stepper.linear.set_state(&zero);
+        self.stepper.linear.angle = 0.0;
+        self.stepper.linear.set_speed_table(v[self.omega_max]);
+        self.stepper.linear.set_previous_speed(f64::NAN);
         self.previous_omega = f64::NAN;
         self.previous_step = f64::NAN;
+        self.stepper.contact_work = 0.0;
+        self.stepper.impulse.iter_mut().for_each(|i| *i = [0.0; 2]);
+        self.stepper.update_forces(v[self.omega], self.housing(v))?;
         self.write_outputs(v);
         Ok(())
     }
 
     fn update_outputs(&mut self, v: &mut Values) -> Result<(), String> {
+        // The contact force depends on the housing inputs (the rings move with it).
+        if !self.contacts.is_empty() {
+            self.stepper.update_forces(v[self.omega], self.housing(v))?;
+        }
         self.write_outputs(v);
         Ok(())
     }
@@ -297,15 +360,9 @@ impl Model for RotorFmu {
             *slot = (d.mass * eps, phase);
         }
         let omega_dot = if self.previous_omega.is_nan() { 0.0 } else { (omega - self.previous_omega) / self.previous_step };
-        // Keep the last good state (no allocation: a preallocated copy).
-        let saved_angle = self.stepper.angle;
-        self.backup.copy_from_slice(self.stepper.state());
-        self.stepper.step(omega, omega_dot, step, &self.modal_force, &self.unbalance);
-        if !self.stepper.state().iter().all(|x| x.is_finite()) {
-            self.stepper.set_state(&self.backup);
-            self.stepper.angle = saved_angle;
-            return Err(StepError::Discard("the rotor state is no longer finite (inputs far outside the model's range)".into()));
-        }
+        // On failure the stepper keeps the last good state (preallocated copies, no allocation).
+        let inputs = StepInputs { omega, omega_dot, modal_force: &self.modal_force, unbalance: &self.unbalance, housing: self.base.map(|b| v[b]) };
+        self.stepper.step(step, inputs).map_err(StepError::Discard)?;
         self.previous_omega = omega;
         self.previous_step = step;
         self.write_outputs(v);
@@ -313,19 +370,28 @@ impl Model for RotorFmu {
     }
 
     fn state_len(&self) -> usize {
-        self.stepper.state().len() + 3
+        // Modal state, angle, previous speed and step; with contacts also the contact work and
+        // impulses (bookkeeping only).
+        let bookkeeping = if self.contacts.is_empty() { 0 } else { 1 + 2 * self.contacts.len() };
+        self.stepper.linear.state().len() + 3 + bookkeeping
     }
 
     fn save_state(&self, out: &mut [f64]) {
-        let n = self.stepper.state().len();
-        out[..n].copy_from_slice(self.stepper.state());
-        out[n] = self.stepper.angle;
+        let n = self.stepper.linear.state().len();
+        out[..n].copy_from_slice(self.stepper.linear.state());
+        out[n] = self.stepper.linear.angle;
         out[n + 1] = self.previous_omega;
         out[n + 2] = self.previous_step;
+        if !self.contacts.is_empty() {
+            out[n + 3] = self.stepper.contact_work;
+            for (slot, impulse) in out[n + 4..].chunks_exact_mut(2).zip(&self.stepper.impulse) {
+                slot.copy_from_slice(impulse);
+            }
+        }
     }
 
-    fn restore_state(&mut self, _: &Values, state: &[f64]) -> Result<(), String> {
-        let n = self.stepper.state().len();
+    fn restore_state(&mut self, v: &Values, state: &[f64]) -> Result<(), String> {
+        let n = self.stepper.linear.state().len();
         if !state[..n + 1].iter().all(|x| x.is_finite()) {
             return Err("non-finite rotor state".into());
         }
@@ -334,13 +400,20 @@ impl Model for RotorFmu {
         if !(previous_omega.is_nan() && previous_step.is_nan() || previous_omega.is_finite() && previous_step > 0.0 && previous_step.is_finite()) {
             return Err(format!("inconsistent previous step in the rotor state: Omega = {previous_omega}, h = {previous_step}"));
         }
-        self.stepper.set_state(&state[..n]);
-        self.stepper.angle = state[n];
+        self.stepper.linear.set_state(&state[..n]);
+        self.stepper.linear.angle = state[n];
         // The stepper tells a ramp from a fixed speed by the previous speed: restore it too, so
         // the continuation takes the same path (table or exact) as the original run.
-        self.stepper.set_previous_speed(previous_omega);
+        self.stepper.linear.set_previous_speed(previous_omega);
         self.previous_omega = state[n + 1];
         self.previous_step = state[n + 2];
+        if !self.contacts.is_empty() {
+            self.stepper.contact_work = state[n + 3];
+            for (impulse, slot) in self.stepper.impulse.iter_mut().zip(state[n + 4..].chunks_exact(2)) {
+                impulse.copy_from_slice(slot);
+            }
+            self.stepper.update_forces(v[self.omega], self.housing(v))?;
+        }
         Ok(())
     }
 }

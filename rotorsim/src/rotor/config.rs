@@ -157,6 +157,81 @@ pub struct RotorConfig {
     pub stations: Vec<Station>,
     /// Modal reduction of the time-domain model (the FMU); analyses use the full model.
     pub reduction: Option<ReductionConfig>,
+    /// Auxiliary-bearing contacts the rotor FMU integrates itself (`[[model.contacts]]`).
+    #[serde(default)]
+    pub contacts: Vec<ContactConfig>,
+}
+
+/// `[[model.contacts]]`: an auxiliary bearing at an `aux` station, integrated inside the rotor
+/// FMU (docs/CONTACT.md, "Contact inside the rotor FMU"). The keys are the parameter names of
+/// the `contact` FMU; absent keys take the defaults of [`crate::contact`] (Keogh-Cole on
+/// steel, `mu = 0.15`, `beta = 0.98` at 0.1 m/s).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ContactConfig {
+    /// Name of the station (role `aux`) the bearing surrounds.
+    pub station: String,
+    /// Radial clearance `s_c` [m].
+    pub clearance: f64,
+    pub mu: Option<f64>,
+    #[serde(rename = "rz_AJ", default)]
+    pub rz_aj: f64,
+    #[serde(rename = "ry_AJ", default)]
+    pub ry_aj: f64,
+    #[serde(rename = "R_s")]
+    pub journal_radius: Option<f64>,
+    pub v_eps: Option<f64>,
+    /// 1 Keogh-Cole (2.17), 2 linear penalty, 3 Hunt-Crossley (the `contact` FMU's `law`).
+    pub law: Option<i64>,
+    #[serde(rename = "E")]
+    pub e_modulus: Option<f64>,
+    pub nu: Option<f64>,
+    #[serde(rename = "l_AJ")]
+    pub length: Option<f64>,
+    pub k_c: Option<f64>,
+    pub n_c: Option<f64>,
+    pub beta: Option<f64>,
+    pub v_impact: Option<f64>,
+    pub d_c: Option<f64>,
+}
+
+/// Penalty-law defaults, as in the `contact` FMU: the Keogh-Cole secant stiffness at 10 um
+/// (10.6 kN / 10 um ~ 1e9 N/m) and the Hertzian exponent 3/2.
+pub const DEFAULT_PENALTY_STIFFNESS: f64 = 1e9;
+pub const DEFAULT_HUNT_CROSSLEY_EXPONENT: f64 = 1.5;
+
+impl ContactConfig {
+    /// The contact law parameters, defaults filled in; the error names the field.
+    pub fn parameters(&self) -> Result<crate::contact::ContactParameters, String> {
+        use crate::contact::{hysteretic_damping_for_restitution, ContactParameters, RadialLaw};
+        let defaults = ContactParameters::disk();
+        let RadialLaw::KeoghCole { e_modulus, poisson, length } = defaults.law else { unreachable!("the default law is Keogh-Cole") };
+        let beta = self.beta.unwrap_or(crate::contact::THESIS_RESTITUTION);
+        let v_impact = self.v_impact.unwrap_or(crate::contact::DEFAULT_IMPACT_SPEED);
+        if !(beta.is_finite() && beta > 0.0 && beta <= 1.0) {
+            return Err(format!("beta = {beta}: must lie in (0, 1]"));
+        }
+        positive("v_impact", v_impact)?;
+        let k_c = self.k_c.unwrap_or(DEFAULT_PENALTY_STIFFNESS);
+        let law = match self.law.unwrap_or(1) {
+            1 => RadialLaw::KeoghCole { e_modulus: self.e_modulus.unwrap_or(e_modulus), poisson: self.nu.unwrap_or(poisson), length: self.length.unwrap_or(length) },
+            2 => RadialLaw::Linear { stiffness: k_c },
+            3 => RadialLaw::HuntCrossley { stiffness: k_c, exponent: self.n_c.unwrap_or(DEFAULT_HUNT_CROSSLEY_EXPONENT) },
+            other => return Err(format!("law = {other}: must be 1 (Keogh-Cole), 2 (linear) or 3 (Hunt-Crossley)")),
+        };
+        let params = ContactParameters {
+            clearance: self.clearance,
+            centre: [self.rz_aj, self.ry_aj],
+            journal_radius: self.journal_radius.unwrap_or(defaults.journal_radius),
+            mu: self.mu.unwrap_or(defaults.mu),
+            v_eps: self.v_eps.unwrap_or(defaults.v_eps),
+            law,
+            alpha_c: hysteretic_damping_for_restitution(beta, v_impact),
+            d_c: self.d_c.unwrap_or(0.0),
+        };
+        params.validate().map_err(|e| e.to_string())?;
+        Ok(params)
+    }
 }
 
 /// `[model.reduction]`: `modes = N` or `cutoff_hz = f` (not both); absent: all modes.
@@ -387,6 +462,19 @@ impl RotorConfig {
             if self.stations[..i].iter().any(|o| o.name == s.name) {
                 return Err(format!("stations[{i}].name = \"{}\": defined twice", s.name));
             }
+        }
+        for (i, c) in self.contacts.iter().enumerate() {
+            match self.stations.iter().find(|s| s.name == c.station) {
+                None => return Err(format!("contacts[{i}].station = \"{}\": no such station", c.station)),
+                Some(s) if s.role != Role::Aux => {
+                    return Err(format!("contacts[{i}].station = \"{}\": the station's role is {:?}, a contact needs role \"aux\"", c.station, s.role))
+                }
+                Some(_) => {}
+            }
+            if self.contacts[..i].iter().any(|o| o.station == c.station) {
+                return Err(format!("contacts[{i}].station = \"{}\": two contacts on one station", c.station));
+            }
+            c.parameters().map_err(|e| format!("contacts[{i}]: {e}"))?;
         }
         Ok(())
     }

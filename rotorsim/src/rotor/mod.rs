@@ -2,6 +2,7 @@
 //! elements, assembly, eigenvalues and harmonic responses.
 
 pub mod config;
+pub mod contact_stepper;
 pub mod element;
 pub mod modal;
 pub mod reduced;

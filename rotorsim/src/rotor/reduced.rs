@@ -175,7 +175,18 @@ struct StepMatrices {
     omega: f64,
     h: f64,
     rows: Vec<f64>,
+    last_used: u64,
 }
+
+impl StepMatrices {
+    fn matches(&self, omega: f64, h: f64) -> bool {
+        self.omega.to_bits() == omega.to_bits() && (self.h - h).abs() <= 1e-12 * self.h
+    }
+}
+
+/// How many `(Omega, h)` the exact-matrix cache holds: the communication step, the free-flight
+/// chunk, the contact sub-step and its half, with room for one refinement level of each.
+pub const CACHED_STEP_SIZES: usize = 8;
 
 /// Largest relative difference (max-norm over the block `[E | Gamma | Hc | -Hs]`, relative to
 /// its largest entry) between interpolated and exact step matrices that the speed table allows.
@@ -217,7 +228,11 @@ pub struct RotorStepper {
     input: Vec<f64>,
     /// Rotor angle `phi = int Omega dt` [rad].
     pub angle: f64,
-    cache: Option<StepMatrices>,
+    /// Exact step matrices of the recently used `(Omega, h)`, at most [`CACHED_STEP_SIZES`]:
+    /// the contact sub-stepping uses a few sizes of the ladder `h / 2^k` besides `h` itself.
+    cache: Vec<StepMatrices>,
+    /// Use counter of the cache entries (least recently used is replaced).
+    cache_clock: u64,
     /// Half-width of the speed table [rad/s]; 0 switches it off.
     table_max_speed: f64,
     table: Option<SpeedTable>,
@@ -236,7 +251,8 @@ impl RotorStepper {
             state: vec![0.0; n],
             input: vec![0.0; 5 * modes],
             angle: 0.0,
-            cache: None,
+            cache: Vec::with_capacity(CACHED_STEP_SIZES),
+            cache_clock: 0,
             table_max_speed: 0.0,
             table: None,
             previous_omega: f64::NAN,
@@ -246,6 +262,11 @@ impl RotorStepper {
 
     pub fn state(&self) -> &[f64] {
         &self.state
+    }
+
+    /// `[eta; eta']` for in-place changes (the contact kick on `eta'`).
+    pub fn state_mut(&mut self) -> &mut [f64] {
+        &mut self.state
     }
 
     pub fn set_state(&mut self, state: &[f64]) {
@@ -319,14 +340,25 @@ impl RotorStepper {
         rows
     }
 
-    fn ensure_matrices(&mut self, omega: f64, h: f64) {
+    /// Index of the cached exact matrices for `(omega, h)`, computing them on a miss.
+    fn ensure_matrices(&mut self, omega: f64, h: f64) -> usize {
+        self.cache_clock += 1;
         // Masters that count time in integers (libcosim: nanoseconds) pass step sizes that differ
         // in the last bits from step to step; reusing the matrices within 1e-12 relative changes
         // the result by that much, while a fresh exponential costs a thousand steps.
-        let fresh = matches!(&self.cache, Some(m) if m.omega.to_bits() == omega.to_bits() && (m.h - h).abs() <= 1e-12 * m.h);
-        if !fresh {
-            let rows = self.step_matrices(omega, h);
-            self.cache = Some(StepMatrices { omega, h, rows });
+        if let Some(i) = self.cache.iter().position(|m| m.matches(omega, h)) {
+            self.cache[i].last_used = self.cache_clock;
+            return i;
+        }
+        let rows = self.step_matrices(omega, h);
+        let entry = StepMatrices { omega, h, rows, last_used: self.cache_clock };
+        if self.cache.len() < CACHED_STEP_SIZES {
+            self.cache.push(entry);
+            self.cache.len() - 1
+        } else {
+            let oldest = (0..self.cache.len()).min_by_key(|&i| self.cache[i].last_used).expect("full cache");
+            self.cache[oldest] = entry;
+            oldest
         }
     }
 
@@ -370,17 +402,26 @@ impl RotorStepper {
     /// unbalance force only), modal force `modal_force` (held, length N) and the unbalance of
     /// each disk `(m eps, phase)`. No allocation unless `(omega, h)` changed.
     pub fn step(&mut self, omega: f64, omega_dot: f64, h: f64, modal_force: &[f64], unbalance: &[(f64, f64)]) {
+        self.advance(omega, omega_dot, h, modal_force, unbalance, true);
+    }
+
+    /// [`step`](Self::step) with the exact cached matrices only, never the speed table: for the
+    /// sub-steps of a communication step (a table is built for one step size; a sub-step size
+    /// would rebuild it).
+    pub fn sub_step(&mut self, omega: f64, omega_dot: f64, h: f64, modal_force: &[f64], unbalance: &[(f64, f64)]) {
+        self.advance(omega, omega_dot, h, modal_force, unbalance, false);
+    }
+
+    fn advance(&mut self, omega: f64, omega_dot: f64, h: f64, modal_force: &[f64], unbalance: &[(f64, f64)], allow_table: bool) {
         let n = self.rotor.modes;
         let s = 2 * n;
-        let exact_ready = matches!(&self.cache, Some(m) if m.omega.to_bits() == omega.to_bits() && (m.h - h).abs() <= 1e-12 * m.h);
+        let exact_ready = self.cache.iter().any(|m| m.matches(omega, h));
         let ramp = !self.previous_omega.is_nan() && self.previous_omega.to_bits() != omega.to_bits();
-        let use_table = ramp && !exact_ready && self.table_max_speed > 0.0 && omega.abs() <= self.table_max_speed;
+        let use_table = allow_table && ramp && !exact_ready && self.table_max_speed > 0.0 && omega.abs() <= self.table_max_speed;
         if use_table && !matches!(&self.table, Some(t) if (t.h - h).abs() <= 1e-12 * t.h) {
             self.build_speed_table(h);
         }
-        if !use_table {
-            self.ensure_matrices(omega, h);
-        }
+        let cached = if use_table { usize::MAX } else { self.ensure_matrices(omega, h) };
         self.previous_omega = omega;
         // Input vector [x; p; Re q; Im q] with the unbalance
         // q_k = (Omega^2 - j Omega') e^{j phi} sum_d me_d e^{j beta_d} U_dk; then
@@ -409,7 +450,7 @@ impl RotorStepper {
                 *next = w[0] * dot(&a[span.clone()], &self.input) + w[1] * dot(&b[span.clone()], &self.input) + w[2] * dot(&c[span], &self.input);
             }
         } else {
-            let m = self.cache.as_ref().expect("ensured above");
+            let m = &self.cache[cached];
             for (r, next) in self.state.iter_mut().enumerate() {
                 let row = &m.rows[r * width..(r + 1) * width];
                 *next = dot(row, &self.input);

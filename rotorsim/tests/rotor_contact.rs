@@ -1,0 +1,222 @@
+//! Contact integrated inside the rotor (`rotorsim::rotor::contact_stepper`, issue 4 part 3),
+//! against independent references: the exact restitution of the hysteretic law, momentum and
+//! energy balances, the closed-form onset of SPEC section 9, and convergence under refinement.
+
+use rotorsim::contact::{hysteretic_damping_for_restitution, Contact};
+use rotorsim::rotor::contact_stepper::{ContactRotorStepper, StepInputs};
+use rotorsim::rotor::reduced::{ReducedRotor, Reduction, RotorStepper};
+use rotorsim::rotor::{RotorConfig, RotorModel};
+
+const M: f64 = 50.0;
+const K: f64 = 1e6;
+const D: f64 = 1400.0;
+const CLEARANCE: f64 = 0.8e-3;
+
+fn root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// The stepper of a description, with its `[[model.contacts]]`, and the `(rz, ry)` DOFs of the
+/// first contact's station.
+fn stepper(text: &str) -> (ContactRotorStepper, usize, usize) {
+    let config = RotorConfig::from_toml(text).unwrap();
+    let model = RotorModel::assemble(&config).unwrap();
+    let linear = RotorStepper::new(ReducedRotor::new(&model, Reduction::from_config(&config)).unwrap());
+    let contacts: Vec<_> = config
+        .contacts
+        .iter()
+        .map(|c| {
+            let s = model.station(&c.station).unwrap();
+            (Contact::new(c.parameters().unwrap()).unwrap(), s.rz, s.ry)
+        })
+        .collect();
+    let (rz, ry) = (contacts[0].1, contacts[0].2);
+    (ContactRotorStepper::new(linear, contacts), rz, ry)
+}
+
+fn disk_contact() -> String {
+    std::fs::read_to_string(root().join("configs/disk-contact.toml")).unwrap()
+}
+
+/// A free 50 kg disk (no suspension, no damping) in the disk system's auxiliary bearing.
+fn free_disk(mu: f64) -> String {
+    format!(
+        "fmu = \"rotor\"\n[model]\n[[model.disks]]\nname = \"disk\"\nnode = 1\nmass = {M}\nId = 0.0\nIp = 0.0\n\
+         [[model.stations]]\nname = \"aux\"\nnode = 1\nrole = \"aux\"\n\
+         [[model.contacts]]\nstation = \"aux\"\nclearance = {CLEARANCE}\nmu = {mu}\n"
+    )
+}
+
+/// Sets the modal velocity so that the station moves with `v` (mass-normalised modes:
+/// `eta' = Phi^T M v`, a point mass).
+fn set_velocity(s: &mut ContactRotorStepper, rz: usize, ry: usize, v: [f64; 2]) {
+    let n = s.linear.rotor.modes;
+    let mut rates = vec![0.0; n];
+    s.linear.add_force(rz, M * v[0], &mut rates);
+    s.linear.add_force(ry, M * v[1], &mut rates);
+    let mut state = vec![0.0; 2 * n];
+    state[n..].copy_from_slice(&rates);
+    s.linear.set_state(&state);
+}
+
+fn kinetic_energy(s: &ContactRotorStepper) -> f64 {
+    let n = s.linear.rotor.modes;
+    0.5 * s.linear.state()[n..].iter().map(|x| x * x).sum::<f64>()
+}
+
+/// The exact restitution of `F_el (1 + alpha u')` at impact speed `v0`: the root `beta` of
+/// `ln((1 + a)/(1 - beta a)) = (1 + beta) a`, `a = alpha v0` (docs/CONTACT.md), by bisection,
+/// written here independently of the library's inverse.
+fn hysteretic_restitution(alpha: f64, v0: f64) -> f64 {
+    let a = alpha * v0;
+    let excess = |beta: f64| (a.ln_1p() - (-beta * a).ln_1p()) - (1.0 + beta) * a;
+    let (mut lo, mut hi) = (1e-9, 1.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        // excess decreases in beta for fixed a (d/dbeta: a/(1 - beta a) - a > 0?) -- test both ends.
+        if excess(mid) * excess(lo) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// A radial impact of the free disk at `v0`, no spin: returns (rebound speed ratio, kinetic
+/// energy change, recorded contact work, impulse z, sub-steps).
+fn impact(v0: f64, h: f64, phase: f64) -> (f64, f64, f64, f64, usize) {
+    let (mut s, rz, ry) = stepper(&free_disk(0.15));
+    s.phase_per_sub_step = phase;
+    set_velocity(&mut s, rz, ry, [v0, 0.0]);
+    let e0 = kinetic_energy(&s);
+    let force = vec![0.0; s.linear.rotor.modes];
+    let inputs = StepInputs { omega: 0.0, omega_dot: 0.0, modal_force: &force, unbalance: &[], housing: [0.0; 4] };
+    // Flight 0.8 mm at v0, contact ~0.3 ms, rebound: stop well after it, before the far side.
+    let t_end = 1.5 * CLEARANCE / v0;
+    let steps = (t_end / h).round() as usize;
+    let mut sub_steps = 0;
+    for _ in 0..steps {
+        s.step(h, inputs).unwrap();
+        sub_steps += s.stats.sub_steps;
+    }
+    let v1 = s.linear.dof_motion(rz).1;
+    (-v1 / v0, kinetic_energy(&s) - e0, s.contact_work, s.impulse[0][0], sub_steps)
+}
+
+#[test]
+fn a_radial_impact_rebounds_with_the_restitution_of_the_contact_law() {
+    let alpha = hysteretic_damping_for_restitution(0.98, 0.1);
+    for v0 in [0.1, 0.2, 0.05] {
+        let expected = hysteretic_restitution(alpha, v0);
+        for phase in [0.1, 0.05, 0.025] {
+            let (e, de, work, impulse, sub_steps) = impact(v0, 1e-3, phase);
+            println!("v0 = {v0}: phase {phase}: restitution {e:.7} (law {expected:.7}, error {:.2e}), dE = {de:.4e} J, W = {work:.4e} J, impulse {impulse:.5} N s, {sub_steps} sub-steps", e - expected);
+            // Energy bookkeeping: the kinetic energy changes by exactly the recorded work
+            // (rounding of ~1e3 sub-steps).
+            assert!((de - work).abs() <= 1e-9 * work.abs(), "{de} {work}");
+            // Impulse balance of a free mass: int F dt = m (v1 - v0) = -m v0 (1 + e).
+            assert!((impulse + M * v0 * (1.0 + e)).abs() <= 1e-9 * M * v0, "{impulse}");
+            if phase <= 0.05 {
+                // Reproduce the law's restitution to 1e-3 of its loss 1 - e (measured <= 1.5e-5).
+                assert!((e - expected).abs() < 1e-3 * (1.0 - expected), "{e} vs {expected}");
+            }
+        }
+    }
+}
+
+/// The disk system at `omega` with the eccentricity following `eps(t)` over `duration`, step `h`:
+/// per step (time, eps, in contact at any kick of the step, orbit radius at the end).
+fn eccentricity_run(omega: f64, h: f64, duration: f64, eps: impl Fn(f64) -> f64) -> Vec<(f64, f64, bool, f64)> {
+    let (mut s, rz, ry) = stepper(&disk_contact());
+    let force = vec![0.0; s.linear.rotor.modes];
+    let steps = (duration / h).round() as usize;
+    let mut out = Vec::with_capacity(steps);
+    for k in 0..steps {
+        let t = k as f64 * h;
+        let e = eps(t);
+        let unbalance = [(M * e, 0.0)];
+        s.step(h, StepInputs { omega, omega_dot: 0.0, modal_force: &force, unbalance: &unbalance, housing: [0.0; 4] }).unwrap();
+        let r = s.linear.dof_motion(rz).0.hypot(s.linear.dof_motion(ry).0);
+        out.push((t + h, e, s.stats.contact_kicks > 0, r));
+    }
+    out
+}
+
+/// SPEC section 9: the contact-free orbit of the disk system reaches the clearance at
+/// `m eps Omega^2 = s_c |K - Omega^2 M + j Omega D|`.
+fn onset_eccentricity(omega: f64) -> f64 {
+    CLEARANCE * (K - omega * omega * M).hypot(omega * D) / (M * omega * omega)
+}
+
+#[test]
+fn first_contact_in_a_slow_eccentricity_ramp_is_at_the_closed_form_and_contact_persists_below_it() {
+    let omega = 180.0;
+    let eps_c = onset_eccentricity(omega);
+    let (mut errors, mut lowest_contact) = (Vec::new(), Vec::new());
+    for ramp in [8.0, 32.0] {
+        let rate = 0.4e-3 / ramp;
+        let run = eccentricity_run(omega, 1e-3, 2.0 * ramp, |t| if t < ramp { rate * t } else { (0.4e-3 - rate * (t - ramp)).max(0.0) });
+        let first = run.iter().find(|p| p.2).unwrap();
+        let last = run.iter().rev().find(|p| p.2).unwrap();
+        errors.push((first.1 / eps_c - 1.0, rate * 1e-3 / eps_c));
+        lowest_contact.push(last.1);
+        println!("ramp {ramp} s: eps_c = {:.4} mm, first contact at eps = {:.4} mm (error {:.3e} relative), last contact at eps = {:.4} mm (t = {:.2} s)", eps_c * 1e3, first.1 * 1e3, first.1 / eps_c - 1.0, last.1 * 1e3, last.0);
+    }
+    // The onset lags the quasi-static orbit by the transient's delay, proportional to the ramp
+    // rate (measured: 1.22e-3 at 8 s, 3.1e-4 at 32 s). Extrapolated to a zero rate, what remains
+    // is the detection resolution, one step of eccentricity (rate h / eps_c: 1.5e-4, 3.8e-5),
+    // which bounds the extrapolation by 4/3 * 3.8e-5 + 1/3 * 1.5e-4 = 1e-4.
+    let (slow, fast) = (errors[1], errors[0]);
+    let extrapolated = (4.0 * slow.0 - fast.0) / 3.0;
+    println!("onset error extrapolated to a zero ramp rate: {extrapolated:.2e}");
+    assert!(slow.0 > 0.0 && fast.0 > 2.0 * slow.0, "the error must fall with the ramp rate: {errors:?}");
+    assert!(extrapolated.abs() < 4.0 / 3.0 * slow.1 + fast.1 / 3.0, "{extrapolated} {errors:?}");
+    // Thesis 4.4: contact, once established, persists below the contact-free onset.
+    assert!(lowest_contact.iter().all(|&e| e < 0.9 * eps_c), "{lowest_contact:?} vs {eps_c}");
+}
+
+/// Station displacement of the disk system at the multiples of `every`, stepping with `h`.
+fn sampled_orbit(text: &str, omega: f64, eps: f64, h: f64, every: f64, samples: usize, phase: f64) -> (Vec<[f64; 2]>, f64) {
+    let (mut s, rz, ry) = stepper(text);
+    s.phase_per_sub_step = phase;
+    let force = vec![0.0; s.linear.rotor.modes];
+    let unbalance = [(M * eps, 0.0)];
+    let per = (every / h).round() as usize;
+    let mut out = Vec::new();
+    let mut sub = 0usize;
+    for _ in 0..samples {
+        for _ in 0..per {
+            s.step(h, StepInputs { omega, omega_dot: 0.0, modal_force: &force, unbalance: &unbalance, housing: [0.0; 4] }).unwrap();
+            sub += s.stats.sub_steps;
+        }
+        out.push([s.linear.dof_motion(rz).0, s.linear.dof_motion(ry).0]);
+    }
+    (out, sub as f64 / (samples * per) as f64)
+}
+
+/// Over 0.3 s of bouncing and rubbing at 180 rad/s, eps = 0.4 mm (past the onset of 0.33 mm),
+/// sampled every 10 ms: communication steps 1e-4 ... 1e-2 s against 1e-5 s. The sub-steps differ
+/// between them (`h / 2^k` within a factor 2 of the target), so the differences are the splitting
+/// error; halving the sub-step phase must shrink them about fourfold (second order).
+#[test]
+fn the_trajectory_does_not_depend_on_the_communication_step() {
+    let text = disk_contact();
+    let mut worst_by_phase = Vec::new();
+    for phase in [0.05, 0.025] {
+        let (reference, _) = sampled_orbit(&text, 180.0, 0.4e-3, 1e-5, 1e-2, 30, phase);
+        let mut worst_here = 0.0f64;
+        for h in [1e-4, 1e-3, 1e-2] {
+            let (orbit, sub) = sampled_orbit(&text, 180.0, 0.4e-3, h, 1e-2, 30, phase);
+            let worst = orbit.iter().zip(&reference).map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1])).fold(0.0, f64::max);
+            println!("phase {phase}: h = {h:e}: largest difference to h = 1e-5 over 0.3 s: {worst:.3e} m ({:.2e} of s_c); {sub:.1} sub-steps per step", worst / CLEARANCE);
+            worst_here = worst_here.max(worst);
+        }
+        worst_by_phase.push(worst_here);
+    }
+    println!("refinement ratio {:.2}", worst_by_phase[0] / worst_by_phase[1]);
+    // Default phase: within 1 % of the clearance (measured 2.8e-3); second order: at least 3
+    // (4 for an exact second-order error, blurred by the factor-2 spread of the ladder).
+    assert!(worst_by_phase[0] < 1e-2 * CLEARANCE, "{worst_by_phase:?}");
+    assert!(worst_by_phase[0] / worst_by_phase[1] > 3.0, "{worst_by_phase:?}");
+}
