@@ -220,3 +220,74 @@ fn the_trajectory_does_not_depend_on_the_communication_step() {
     assert!(worst_by_phase[0] < 1e-2 * CLEARANCE, "{worst_by_phase:?}");
     assert!(worst_by_phase[0] / worst_by_phase[1] > 3.0, "{worst_by_phase:?}");
 }
+
+/// The disk system without damping (`D = 0`) and without unbalance: the linear flow conserves
+/// `E = |eta'|^2 / 2 + eta^T K~ eta / 2` exactly, so over any run `E(t) - E(0)` must equal the
+/// work the contact forces did, which the stepper records kick by kick.
+fn undamped_disk(mu: f64) -> String {
+    disk_contact().replace("d = 1400.0", "d = 0.0").replace("mu = 0.15 ", &format!("mu = {mu} "))
+}
+
+fn modal_energy(s: &ContactRotorStepper) -> f64 {
+    let n = s.linear.rotor.modes;
+    let (eta, rate) = s.linear.state().split_at(n);
+    let k = &s.linear.rotor.stiffness;
+    let potential: f64 = (0..n).map(|i| (0..n).map(|j| eta[i] * k[(i, j)] * eta[j]).sum::<f64>()).sum();
+    0.5 * rate.iter().map(|x| x * x).sum::<f64>() + 0.5 * potential
+}
+
+/// Long runs in rubbing and bouncing contact, forward and backward: no failed step, nothing
+/// non-finite, energy bookkeeping closed; reports the whirl sense reached.
+#[test]
+fn long_contact_runs_stay_finite_and_keep_the_energy_books() {
+    // Measured with 5000 steps (slow: the rolling whirl presses with ~1 MN): all four of
+    // (mu, Omega) = (0.15, 180), (0.3, 300), (0.5, 180) and both push directions ended in full
+    // backward whirl, rolling (|v| = R_s Omega), energy books closed to 5e-9 relative.
+    for (mu, omega, v0) in [(0.15, 180.0, [0.3, 0.0]), (0.3, 300.0, [0.2, 0.2])] {
+        let (mut s, rz, ry) = stepper(&undamped_disk(mu));
+        set_velocity(&mut s, rz, ry, v0);
+        let e0 = modal_energy(&s);
+        let force = vec![0.0; s.linear.rotor.modes];
+        let inputs = StepInputs { omega, omega_dot: 0.0, modal_force: &force, unbalance: &[], housing: [0.0; 4] };
+        let h = 1e-3;
+        const STEPS: usize = 2000;
+        let (mut momentum, mut in_contact, mut steps, mut sub) = (0.0, 0usize, 0usize, 0usize);
+        let mut failure = None;
+        for k in 0..STEPS {
+            if let Err(e) = s.step(h, inputs) {
+                failure = Some(format!("step {k}: {e}"));
+                break;
+            }
+            steps += 1;
+            sub += s.stats.sub_steps;
+            let (z, vz) = s.linear.dof_motion(rz);
+            let (y, vy) = s.linear.dof_motion(ry);
+            assert!([z, vz, y, vy].iter().all(|x| x.is_finite()));
+            if k >= STEPS - 500 {
+                momentum += z * vy - y * vz;
+                in_contact += s.forces[0].in_contact as usize;
+            }
+        }
+        let balance = modal_energy(&s) - e0 - s.contact_work;
+        println!(
+            "mu {mu}, Omega {omega}, v0 {v0:?}: {steps} steps, {:.0} sub-steps/step, E0 {e0:.4e} J, E {:.4e} J, W {:.4e} J, imbalance {balance:.2e} J; last 1 s: in contact {in_contact}/500, mean angular momentum {:.3e} ({}); {failure:?}",
+            sub as f64 / steps as f64,
+            modal_energy(&s),
+            s.contact_work,
+            momentum / 500.0,
+            if momentum > 0.0 { "forward" } else { "backward" }
+        );
+        assert!(failure.is_none(), "{failure:?}");
+        // The kicks change the energy by exactly the recorded work; what remains is rounding
+        // over ~1e6 sub-steps.
+        assert!(balance.abs() < 1e-8 * modal_energy(&s).max(e0), "{balance}");
+        // Undamped, the friction drives the orbit into backward whirl, rolling on the ring:
+        // whirl speed |v| -> R_s Omega (slip v_rel -> 0).
+        let (_, vz) = s.linear.dof_motion(rz);
+        let (_, vy) = s.linear.dof_motion(ry);
+        let rolling = 0.025 * omega;
+        println!("  final speed {:.4} m/s, R_s Omega = {rolling} m/s", vz.hypot(vy));
+        assert!(momentum < 0.0 && in_contact == 500, "full backward whirl expected");
+        assert!((vz.hypot(vy) / rolling - 1.0).abs() < 0.05, "{} vs {rolling}", vz.hypot(vy));
+    }
+}
