@@ -73,7 +73,7 @@ fn hysteretic_restitution(alpha: f64, v0: f64) -> f64 {
     let (mut lo, mut hi) = (1e-9, 1.0);
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
-        // excess decreases in beta for fixed a (d/dbeta: a/(1 - beta a) - a > 0?) -- test both ends.
+        // Bracketing bisection: keep the half on which `excess` changes sign.
         if excess(mid) * excess(lo) > 0.0 {
             lo = mid;
         } else {
@@ -289,5 +289,26 @@ fn long_contact_runs_stay_finite_and_keep_the_energy_books() {
         println!("  final speed {:.4} m/s, R_s Omega = {rolling} m/s", vz.hypot(vy));
         assert!(momentum < 0.0 && in_contact == 500, "full backward whirl expected");
         assert!((vz.hypot(vy) / rolling - 1.0).abs() < 0.05, "{} vs {rolling}", vz.hypot(vy));
+    }
+}
+
+/// `[[model.contacts]]` is checked: the station must exist and have role aux, one contact per
+/// station, and the law's parameters are validated with the field named.
+#[test]
+fn contact_tables_are_validated() {
+    let base = free_disk(0.15);
+    assert!(RotorConfig::from_toml(&base).is_ok());
+    let cases = [
+        (base.replace("station = \"aux\"", "station = \"nowhere\""), "no such station"),
+        (base.replace("role = \"aux\"", "role = \"sensor\""), "role"),
+        (format!("{base}[[model.contacts]]\nstation = \"aux\"\nclearance = 1e-3\n"), "two contacts"),
+        (base.replace(&format!("clearance = {CLEARANCE}"), "clearance = -1e-3"), "clearance"),
+        (format!("{base}law = 4\n"), "law = 4"),
+        (format!("{base}beta = 1.5\n"), "beta = 1.5"),
+        (format!("{base}stiffness = 1.0\n"), "unknown field"),
+    ];
+    for (text, expected) in cases {
+        let err = RotorConfig::from_toml(&text).unwrap_err();
+        assert!(err.contains(expected), "{expected}: {err}");
     }
 }
