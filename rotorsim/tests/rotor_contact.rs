@@ -312,3 +312,49 @@ fn contact_tables_are_validated() {
         assert!(err.contains(expected), "{expected}: {err}");
     }
 }
+
+/// The free rig (20 flexible modes, no bearings) thrown against its NDE auxiliary bearing: the
+/// multi-mode kick keeps the energy books (E - E0 = contact work; the free rotor's linear flow
+/// conserves E), the momentum balance holds for the whole rotor (total impulse = total mass
+/// times the change of the centre-of-mass velocity), and the rebound dissipates.
+#[test]
+fn the_flexible_rig_keeps_energy_and_momentum_books_through_impacts() {
+    let text = std::fs::read_to_string(root().join("configs/rig-contact.toml")).unwrap();
+    let (mut s, rz, _) = stepper(&text);
+    let config = RotorConfig::from_toml(&text).unwrap();
+    let model = RotorModel::assemble(&config).unwrap();
+    // A rigid translation at 0.2 m/s along z: eta' = Phi^T M v 1_z.
+    let n = s.linear.rotor.modes;
+    let ones: Vec<f64> = (0..model.dof_count()).map(|i| if model.active[i] % 4 == 0 { 0.2 } else { 0.0 }).collect();
+    let momentum_z = |s: &ContactRotorStepper| {
+        // p = 1_z^T M q' = 1_z^T M Phi eta'.
+        let rate = &s.linear.state()[n..];
+        (0..model.dof_count())
+            .filter(|&i| model.active[i] % 4 == 0)
+            .map(|i| (0..model.dof_count()).map(|j| model.mass[(i, j)] * (0..n).map(|k| s.linear.rotor.basis[(j, k)] * rate[k]).sum::<f64>()).sum::<f64>())
+            .sum::<f64>()
+    };
+    let mut state = vec![0.0; 2 * n];
+    for k in 0..n {
+        state[n + k] = (0..model.dof_count()).map(|i| s.linear.rotor.basis[(i, k)] * (0..model.dof_count()).map(|j| model.mass[(i, j)] * ones[j]).sum::<f64>()).sum();
+    }
+    s.linear.set_state(&state);
+    let (e0, p0) = (modal_energy(&s), momentum_z(&s));
+    let force = vec![0.0; n];
+    let inputs = StepInputs { omega: 0.0, omega_dot: 0.0, modal_force: &force, unbalance: &[], housing: [0.0; 4] };
+    for _ in 0..80 {
+        s.step(1.0 / 8192.0, inputs).unwrap();
+    }
+    let (e1, p1) = (modal_energy(&s), momentum_z(&s));
+    println!(
+        "rig: E0 {e0:.5} J, E {e1:.5} J, W {:.5} J, imbalance {:.2e}; p0 {p0:.5}, p {p1:.5}, impulse {:.5} N s; nde velocity {:.4} m/s",
+        s.contact_work,
+        e1 - e0 - s.contact_work,
+        s.impulse[0][0],
+        s.linear.dof_motion(rz).1
+    );
+    assert!(s.impulse[0][0] < -1.0, "the NDE must have hit the ring");
+    assert!((e1 - e0 - s.contact_work).abs() < 1e-9 * e0, "energy books");
+    assert!((p1 - p0 - s.impulse[0][0]).abs() < 1e-9 * p0.abs(), "momentum books");
+    assert!(s.contact_work < 0.0 && e1 < e0, "an impact dissipates");
+}
