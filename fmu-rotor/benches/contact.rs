@@ -8,6 +8,7 @@
 //!   151 rad/s, eps = 0.4 mm on disk4: PD-equivalent bearings (1 MN/m, 3500 N s/m on the sensor
 //!   motion s5 -> amb_de, s11 -> amb_nde, thesis 2.43) closed by this loop at the communication
 //!   step, the library stepper timed directly.
+//!
 //! Each: 1 s warm-up into contact, then 2 s measured. Run: `cargo bench -p fmu-rotor --bench contact`.
 
 #[path = "../tests/common/mod.rs"]
@@ -41,6 +42,7 @@ fn library(text: &str) -> (ContactRotorStepper, RotorModel) {
 
 /// Runs `seconds` at step `h` with the PD bearings (if any) closed at the step; returns (wall
 /// seconds, mean sub-steps per step, fraction of steps with contact force).
+#[allow(clippy::too_many_arguments)]
 fn run(s: &mut ContactRotorStepper, model: &RotorModel, omega: f64, disk: usize, eps: f64, pd: &[(&str, &str)], h: f64, seconds: f64) -> (f64, f64, f64) {
     let modes = s.linear.rotor.modes;
     let mut force = vec![0.0; modes];

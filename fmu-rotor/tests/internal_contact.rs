@@ -186,3 +186,41 @@ fn a_step_beyond_the_contact_law_is_discarded_and_keeps_the_state() {
         assert!(after.iter().all(|x| x.is_finite()));
     }
 }
+
+/// The rig FMU with its NDE bearing (configs/rig-contact.toml, 20 modes) through the C ABI at
+/// 8192 Hz, on PD-equivalent bearings closed by this master (1 MN/m, 3500 N s/m on the sensors
+/// s5 -> amb_de, s11 -> amb_nde, thesis 2.43): a 3 kN push at the NDE magnet (static deflection
+/// beyond the 0.825 mm clearance) drives node 15 into its ring, not spinning. The motion stays in
+/// the z plane, so whenever in contact the force is purely radial along -z (no slip, no friction).
+/// Measured: node 15 keeps chattering on the ring (in contact at ~45 % of the points even after
+/// 2 s): the hysteretic law hardly damps slow impacts (restitution -> 1 as the impact speed -> 0)
+/// and the free rig's bending modes have no damping of their own.
+#[test]
+fn the_rig_fmu_pushed_into_its_nde_bearing_gets_a_radial_contact_force() {
+    let fmu = rotor("rig-contact.toml");
+    fmu.initialize(&[("Omega", 0.0)]);
+    let h = 1.0 / 8192.0;
+    let sensors = ["s5.rz", "s5.ry", "s5.vz", "s5.vy", "s11.rz", "s11.ry", "s11.vz", "s11.vy"];
+    let names = ["nde.rz", "nde.ry", "nde.Fcz", "nde.Fcy", "nde.Fr"];
+    let (k, d) = (1e6, 3500.0);
+    let (mut in_contact, mut peak) = (0, 0.0f64);
+    unsafe {
+        for n in 0..4096 {
+            let s = get(&fmu, &sensors);
+            let f = [-(k * s[0] + d * s[2]), -(k * s[1] + d * s[3]), -(k * s[4] + d * s[6]) + 3000.0, -(k * s[5] + d * s[7])];
+            set(&fmu, &["amb_de.Fz", "amb_de.Fy", "amb_nde.Fz", "amb_nde.Fy"], &f);
+            assert_eq!((fmu.do_step)(fmu.c, n as f64 * h, h, 1), 0);
+            let y = get(&fmu, &names);
+            assert!(y.iter().all(|x| x.is_finite()));
+            if y[4] > 0.0 {
+                in_contact += 1;
+                peak = peak.max(y[4]);
+                // The degenerate z/y mode pairs mix the planes to rounding (~1e-16 m).
+                assert!(y[0] > 0.825e-3 && y[1].abs() < 1e-12 * y[0], "{y:?}");
+                assert!((y[2] + y[4]).abs() <= 1e-9 * y[4] && y[3].abs() <= 1e-9 * y[4], "radial along -z: {y:?}");
+            }
+        }
+    }
+    println!("rig: in contact at {in_contact} of 4096 points, peak Fr {peak:.0} N");
+    assert!(in_contact > 0);
+}

@@ -5,6 +5,7 @@
 use rotorsim::contact::{hysteretic_damping_for_restitution, Contact};
 use rotorsim::rotor::contact_stepper::{ContactRotorStepper, StepInputs};
 use rotorsim::rotor::reduced::{ReducedRotor, Reduction, RotorStepper};
+use rotorsim::rotor::model::{DOFS_PER_NODE, RZ};
 use rotorsim::rotor::{RotorConfig, RotorModel};
 
 const M: f64 = 50.0;
@@ -325,12 +326,12 @@ fn the_flexible_rig_keeps_energy_and_momentum_books_through_impacts() {
     let model = RotorModel::assemble(&config).unwrap();
     // A rigid translation at 0.2 m/s along z: eta' = Phi^T M v 1_z.
     let n = s.linear.rotor.modes;
-    let ones: Vec<f64> = (0..model.dof_count()).map(|i| if model.active[i] % 4 == 0 { 0.2 } else { 0.0 }).collect();
+    let ones: Vec<f64> = (0..model.dof_count()).map(|i| if model.active[i] % DOFS_PER_NODE == RZ { 0.2 } else { 0.0 }).collect();
     let momentum_z = |s: &ContactRotorStepper| {
         // p = 1_z^T M q' = 1_z^T M Phi eta'.
         let rate = &s.linear.state()[n..];
         (0..model.dof_count())
-            .filter(|&i| model.active[i] % 4 == 0)
+            .filter(|&i| model.active[i] % DOFS_PER_NODE == RZ)
             .map(|i| (0..model.dof_count()).map(|j| model.mass[(i, j)] * (0..n).map(|k| s.linear.rotor.basis[(j, k)] * rate[k]).sum::<f64>()).sum::<f64>())
             .sum::<f64>()
     };
