@@ -16,6 +16,12 @@
 //! Housing rotations are not modelled. The outputs of a station depend on the housing inputs
 //! directly (`rz - base.rz`), and ModelStructure says so; everything else is a state.
 //!
+//! Auxiliary bearings listed in `[[model.contacts]]` are integrated inside `fmi2DoStep`
+//! (`rotorsim::rotor::contact_stepper`, docs/CONTACT.md "Contact inside the rotor FMU"): their
+//! stations get the outputs `<station>.Fcz`, `.Fcy`, `.Fr`, `.in_contact`; a step the contact
+//! scheme cannot complete returns fmi2Discard with the reason and keeps the last good state.
+//! Without contacts the interface and the stepping are those of the linear rotor.
+//!
 //! Integration: `rotorsim::rotor::reduced::RotorStepper`, exact for inputs held over the step
 //! (and for the unbalance force rotating with the rotor at the held speed). While `Omega`
 //! changes from step to step, the step matrices come from a table over `|Omega| <= Omega_max`
