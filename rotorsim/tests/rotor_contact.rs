@@ -359,3 +359,46 @@ fn the_flexible_rig_keeps_energy_and_momentum_books_through_impacts() {
     assert!((p1 - p0 - s.impulse[0][0]).abs() < 1e-9 * p0.abs(), "momentum books");
     assert!(s.contact_work < 0.0 && e1 < e0, "an impact dissipates");
 }
+
+/// An orbit that crosses the clearance and comes back within one communication step: the
+/// undamped disk oscillating along z with amplitude 0.81 mm (peak at T/4 = 11.1 ms, 10 um
+/// beyond the ring), stepped with h = 20 ms, whose end points (0 and 20 ms, 0.25 mm) are far
+/// inside the clearance. The contact must be found inside the step and give the trajectory of a
+/// fine-step run (1e-5 s) at the communication points.
+#[test]
+fn a_contact_between_two_communication_points_is_found() {
+    let omega_n = (K / M).sqrt();
+    let run = |h: f64, phase: f64| {
+        let (mut s, rz, ry) = stepper(&undamped_disk(0.15));
+        s.phase_per_sub_step = phase;
+        set_velocity(&mut s, rz, ry, [omega_n * 0.81e-3, 0.0]);
+        let force = vec![0.0; s.linear.rotor.modes];
+        let inputs = StepInputs { omega: 0.0, omega_dot: 0.0, modal_force: &force, unbalance: &[], housing: [0.0; 4] };
+        let per = (0.02 / h).round() as usize;
+        let mut samples = Vec::new();
+        for _ in 0..2 {
+            for _ in 0..per {
+                s.step(h, inputs).unwrap();
+            }
+            samples.push(s.linear.dof_motion(rz));
+        }
+        (samples, s.impulse[0][0])
+    };
+    // The onset is located to one sub-step, so the impulse of this grazing contact (10 um deep)
+    // converges at first order in the sub-step; measured 3.6e-3, 1.2e-3, 4.6e-4 relative.
+    let mut differences = Vec::new();
+    for phase in [0.05, 0.025, 0.0125] {
+        let (_, c) = run(0.02, phase);
+        let (_, f) = run(1e-5, phase);
+        println!("phase {phase}: impulse h = 20 ms {c:.7} N s vs h = 1e-5 s {f:.7} N s: {:.2e}", c / f - 1.0);
+        differences.push((c / f - 1.0).abs());
+    }
+    assert!(differences[0] < 1e-2 && differences[2] < differences[0] / 4.0, "{differences:?}");
+    let (coarse, coarse_impulse) = run(0.02, 0.05);
+    let (fine, fine_impulse) = run(1e-5, 0.05);
+    println!("z, vz at 20, 40 ms: {coarse:?} vs {fine:?}");
+    assert!(coarse_impulse < -1e-3 && fine_impulse < -1e-3, "both runs touch the ring");
+    for (c, f) in coarse.iter().zip(&fine) {
+        assert!((c.0 - f.0).abs() < 1e-3 * CLEARANCE && (c.1 - f.1).abs() < 1e-3 * omega_n * CLEARANCE, "{c:?} vs {f:?}");
+    }
+}
