@@ -224,3 +224,38 @@ fn the_rig_fmu_pushed_into_its_nde_bearing_gets_a_radial_contact_force() {
     println!("rig: in contact at {in_contact} of 4096 points, peak Fr {peak:.0} N");
     assert!(in_contact > 0);
 }
+
+/// fmi2GetFMUstate in bouncing contact, 200 steps on, fmi2SetFMUstate back and the same 200 steps
+/// again: the continuation is bit-identical (contact outputs included), since the contact
+/// stepper's only state is the rotor's plus its bookkeeping.
+#[test]
+fn the_fmu_state_round_trip_in_contact_repeats_the_run_exactly() {
+    let fmu = rotor("disk-contact.toml");
+    fmu.initialize(&[("Omega", 180.0), ("disk.eps", 0.4e-3)]);
+    let h = 1e-3;
+    let names = ["aux.rz", "aux.ry", "aux.vz", "aux.vy", "aux.Fcz", "aux.Fcy", "aux.Fr", "phi"];
+    type SetState = unsafe extern "C" fn(*mut std::ffi::c_void, *mut std::ffi::c_void) -> i32;
+    let lib = unsafe { libloading::Library::new(library_path("ROTOR_FMU_SO", "libfmu_rotor.so")).unwrap() };
+    let set_state: SetState = unsafe { *lib.get(b"fmi2SetFMUstate\0").unwrap() };
+    let run = |from: usize| {
+        let mut out = Vec::new();
+        for n in from..from + 200 {
+            unsafe { assert_eq!((fmu.do_step)(fmu.c, n as f64 * h, h, 1), 0) };
+            out.push(get(&fmu, &names));
+        }
+        out
+    };
+    run(0);
+    run(200);
+    run(400);
+    let mut state = std::ptr::null_mut();
+    unsafe { assert_eq!((fmu.get_fmu_state)(fmu.c, &mut state), 0) };
+    let first = run(600);
+    assert!(first.iter().any(|y| y[6] > 0.0), "the continuation must include contact");
+    unsafe { assert_eq!(set_state(fmu.c, state), 0) };
+    let second = run(600);
+    assert_eq!(first, second);
+    type FreeState = unsafe extern "C" fn(*mut std::ffi::c_void, *mut *mut std::ffi::c_void) -> i32;
+    let free_state: FreeState = unsafe { *lib.get(b"fmi2FreeFMUstate\0").unwrap() };
+    unsafe { assert_eq!(free_state(fmu.c, &mut state), 0) };
+}
