@@ -71,7 +71,17 @@ TARGET_MODES = (1, 2, 4, 5)
 # 0.0094 at the 752 Hz bending mode, 3e-4 at 25 Hz. Without it the non-collocated PD bearings
 # destabilise the 752 Hz mode (spillover), which the rig did not show (docs/RIG.md).
 ETA_V = 4.0e-6
-FMU_MODES = 20  # retained modes of configs/rig.toml (the free rotor of the FMU)
+FMU_MODES = 20
+# Appended to rig.toml to give configs/rig-contact.toml (the rig with its non-driven-end
+# auxiliary bearing inside the rotor FMU; fmu-rotor checks that the two agree).
+RIG_CONTACT_TABLE = """# --- configs/rig-contact.toml only: everything above is configs/rig.toml verbatim (a test checks
+# it); the non-driven-end auxiliary bearing at node 15 (thesis 4.5), integrated inside the FMU.
+[[model.contacts]]
+station = "nde"
+clearance = 0.825e-3           # s_c [m]
+mu = 0.15
+beta = 0.98
+"""  # retained modes of configs/rig.toml (the free rotor of the FMU)
 TOL_FREQ = 0.005  # stage-2 band on each relative frequency error (the brief asks for 2 %)
 LMIN, LMAX = 0.05, 0.30
 ZETA_MIN = 0.002
@@ -438,7 +448,11 @@ def write_config(out, best):
                                  "# The same rotor on PD-equivalent bearings, the calibration target, is rig-pd.toml.", 1)
     with open(free, "w") as fh:
         fh.write(rig_toml(best["lengths"], best["disk_nodes"], free_header, pd_bearings=False))
-    print(f"wrote {out} and {free} (disks {best['disk_nodes']})")
+    with open(free) as fh:
+        free_text = fh.read()
+    with open(os.path.join(os.path.dirname(out), "rig-contact.toml"), "w") as fh:
+        fh.write(free_text + "\n" + RIG_CONTACT_TABLE)
+    print(f"wrote {out}, {free} and rig-contact.toml (disks {best['disk_nodes']})")
 
 
 def _init_worker(cli, reading, tol, freq_def):
