@@ -181,7 +181,11 @@ mod golden {
     #[test]
     fn model_descriptions_equal_the_golden_files() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        for (config, golden) in [("configs/rig-pd-controller.toml", "modelDescription/rig_pd.xml")] {
+        for (config, golden) in [
+            ("configs/rig-pd-controller.toml", "modelDescription/rig_pd.xml"),
+            ("configs/rig-hinf-hard.toml", "modelDescription/rig_hinf_hard.xml"),
+            ("configs/rig-hinf-soft.toml", "modelDescription/rig_hinf_soft.xml"),
+        ] {
             let description = std::fs::read_to_string(root.join(config)).unwrap();
             let (definition, _) = define::<ControllerFmu>(Some(&description)).unwrap();
             let expected = std::fs::read_to_string(root.join(golden)).unwrap();

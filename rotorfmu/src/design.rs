@@ -1,6 +1,11 @@
 //! `rotorfmu design ...`: controller design commands on the library's synthesis.
 
+use rotorsim::amb::AmbParameters;
+use rotorsim::control::amb_design::{check_loop, design_amb_hinf, AmbDesignOptions, LoopCheck};
+use rotorsim::control::amb_plant::{log_grid, AmbPlantSpec, HinfWeights, PlantActuator, PlantSensor};
 use rotorsim::control::{hinf_norm, hinf_synthesis, read_plant_json, HinfOptions, StateSpace};
+use rotorsim::controller::{Controller, ControllerConfig};
+use rotorsim::rotor::{RotorConfig, RotorModel};
 use std::path::Path;
 
 fn rows(m: &faer::Mat<f64>) -> serde_json::Value {
@@ -41,6 +46,184 @@ pub fn hinf(plant_path: &Path, output: Option<&Path>) -> Result<(), String> {
         Some(path) => std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display())),
         None => {
             print!("{text}");
+            Ok(())
+        }
+    }
+}
+
+/// Settings of `design hinf --rotor`.
+pub struct RigDesignArgs<'a> {
+    pub rotor: &'a Path,
+    pub preset: String,
+    pub speed: f64,
+    pub modes: usize,
+    pub order: Option<usize>,
+    pub sample_rate: f64,
+    /// Modes of the model the design is checked on.
+    pub check_modes: usize,
+    pub pd_controller: &'a Path,
+    pub output: Option<&'a Path>,
+    pub report: Option<&'a Path>,
+    /// The command line, recorded in the controller file's header.
+    pub command_line: String,
+}
+
+/// Speeds of the closed-loop checks [rad/s]: standstill, the thesis's 151 and 314 rad/s, and the
+/// top of the speed range (SPEC 3: 6000 rpm).
+pub const CHECK_SPEEDS: [f64; 4] = [0.0, 151.0, 314.0, 628.0];
+
+fn toml_matrix(name: &str, m: &faer::Mat<f64>) -> String {
+    let mut out = format!("{name} = [\n");
+    for r in 0..m.nrows() {
+        let row: Vec<String> = (0..m.ncols()).map(|c| format!("{:?}", m[(r, c)])).collect();
+        out.push_str(&format!("  [{}],\n", row.join(", ")));
+    }
+    out.push_str("]\n");
+    out
+}
+
+/// The thesis rig's signals (SPEC 3): AMBs at amb_de (node 4) and amb_nde (node 12), sensors
+/// s5 and s11 (nodes 5, 11) at -45 deg as the bearing axes, as configs/rig-pd-controller.toml.
+pub fn rig_spec() -> AmbPlantSpec {
+    let amb = AmbParameters::thesis();
+    let angle = amb.axis_angle;
+    AmbPlantSpec {
+        actuators: ["amb_de", "amb_nde"].iter().map(|s| PlantActuator { station: s.to_string(), amb: amb.clone() }).collect(),
+        sensors: ["s5", "s11"].iter().map(|s| PlantSensor { station: s.to_string(), axis_angle: angle }).collect(),
+        low_pass: true,
+        modal_damping_ratio: 0.0,
+    }
+}
+
+/// The continuous law of a controller description file (PD or state space).
+pub fn controller_law(path: &Path) -> Result<(ControllerConfig, StateSpace), String> {
+    let at = |e: String| format!("{}: {e}", path.display());
+    let text = std::fs::read_to_string(path).map_err(|e| at(e.to_string()))?;
+    let table: toml::Table = toml::from_str(&text).map_err(|e| at(e.to_string()))?;
+    let model = table.get("model").ok_or_else(|| at("missing the [model] table".into()))?.clone();
+    let config: ControllerConfig = model.try_into().map_err(|e: toml::de::Error| at(e.to_string()))?;
+    let lti = Controller::continuous_law(&config).map_err(at)?;
+    Ok((config, StateSpace::new(lti.a, lti.b, lti.c, lti.d).map_err(at)?))
+}
+
+fn check_json(c: &LoopCheck) -> serde_json::Value {
+    serde_json::json!({
+        "speed_rad_s": c.speed,
+        "modes": c.modes,
+        "stable": c.stable(),
+        "max_real_part": c.max_real_part,
+        "worst_pole": [c.worst_pole.0, c.worst_pole.1],
+        "peak_sigma_H_m_per_N": if c.peak_h.is_finite() { serde_json::json!(c.peak_h) } else { serde_json::Value::Null },
+        "peak_sigma_H_frequency_rad_s": if c.peak_h_frequency.is_finite() { serde_json::json!(c.peak_h_frequency) } else { serde_json::Value::Null },
+    })
+}
+
+/// `design hinf --rotor <rotor.toml> --preset hard|soft`: the augmented plant of thesis Fig. 3.8
+/// for the rig, synthesis, optional balanced truncation, the controller description for the
+/// controller FMU, and a JSON report with the closed-loop checks on the design model and on a
+/// model of `check_modes` modes at [`CHECK_SPEEDS`], next to the PD controller's.
+pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
+    let at = |e: String| format!("{}: {e}", args.rotor.display());
+    let text = std::fs::read_to_string(args.rotor).map_err(|e| at(e.to_string()))?;
+    let model = RotorModel::assemble(&RotorConfig::from_toml(&text).map_err(at)?).map_err(at)?;
+    let spec = rig_spec();
+    let weights = HinfWeights::preset(&args.preset)?;
+    let options = AmbDesignOptions { modes: args.modes, speed: args.speed, weights, order: args.order };
+    let started = std::time::Instant::now();
+    let design = design_amb_hinf(&model, &spec, &options).map_err(at)?;
+    let design_seconds = started.elapsed().as_secs_f64();
+    let (pd_config, pd) = controller_law(args.pd_controller)?;
+    let grid = log_grid(1.0, 2.0e4, 600);
+    let mut hinf_checks = Vec::new();
+    let mut pd_checks = Vec::new();
+    let design_check = check_loop(&model, &spec, args.modes, args.speed, &design.controller, &grid).map_err(at)?;
+    for &speed in &CHECK_SPEEDS {
+        hinf_checks.push(check_loop(&model, &spec, args.check_modes, speed, &design.controller, &grid).map_err(at)?);
+        pd_checks.push(check_loop(&model, &spec, args.check_modes, speed, &pd, &grid).map_err(at)?);
+    }
+    let unreduced_checks: Vec<LoopCheck> = match design.reduction {
+        Some(_) => CHECK_SPEEDS.iter().map(|&w| check_loop(&model, &spec, args.check_modes, w, &design.synthesis.controller, &grid)).collect::<Result<_, _>>().map_err(at)?,
+        None => Vec::new(),
+    };
+    let report = serde_json::json!({
+        "rotor": args.rotor.display().to_string(),
+        "command": args.command_line,
+        "preset": args.preset,
+        "weights": format!("{:?}", weights),
+        "design_speed_rad_s": args.speed,
+        "design_modes": args.modes,
+        "augmented_plant_order": design.augmented_order,
+        "gamma": design.synthesis.gamma,
+        "gamma_rejected": design.synthesis.gamma_infeasible,
+        "design_seconds": design_seconds,
+        "controller_order_synthesised": design.synthesis.controller.order(),
+        "controller_order": design.controller.order(),
+        "hankel_singular_values": design.reduction.as_ref().map(|r| r.hankel_singular_values.clone()),
+        "reduction_error_bound": design.reduction.as_ref().map(|r| r.error_bound),
+        "augmented_closed_loop_max_real_part": design.synthesis.closed_loop.poles().map_err(at)?.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max),
+        "design_model_check": check_json(&design_check),
+        "check_modes": args.check_modes,
+        "hinf_checks": hinf_checks.iter().map(check_json).collect::<Vec<_>>(),
+        "hinf_unreduced_checks": unreduced_checks.iter().map(check_json).collect::<Vec<_>>(),
+        "pd_controller": args.pd_controller.display().to_string(),
+        "pd_checks": pd_checks.iter().map(check_json).collect::<Vec<_>>(),
+    });
+    eprintln!(
+        "gamma {:.6} (order {} -> {}), design loop max Re {:.3e}; {} modes:",
+        design.synthesis.gamma,
+        design.synthesis.controller.order(),
+        design.controller.order(),
+        design_check.max_real_part,
+        args.check_modes
+    );
+    for (h, p) in hinf_checks.iter().zip(&pd_checks) {
+        eprintln!(
+            "  Omega {:5.0}: H-inf max Re {:10.3e} peak sigma(H) {:.3e} m/N | PD max Re {:10.3e} peak {:.3e} m/N",
+            h.speed, h.max_real_part, h.peak_h, p.max_real_part, p.peak_h
+        );
+    }
+    if let Some(path) = args.report {
+        std::fs::write(path, serde_json::to_string_pretty(&report).expect("plain numbers") + "\n").map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    let k = &design.controller;
+    let mut out = String::new();
+    out.push_str(&format!(
+        "# H-infinity controller of the thesis rig (SPEC.md section 7, docs/CONTROL.md), preset \"{}\", generated by\n#   {}\n",
+        args.preset, args.command_line
+    ));
+    out.push_str(&format!(
+        "# gamma = {:.6}; designed at Omega = {} rad/s on {} modes of {} with the thesis bearing (k_i = {:.4} N/A,\n# k_s = {:.6e} N/m, low-pass {} rad/s); controller order {} (synthesised {}).\n",
+        design.synthesis.gamma,
+        args.speed,
+        args.modes,
+        args.rotor.display(),
+        spec.actuators[0].amb.k_i(),
+        spec.actuators[0].amb.k_s(),
+        spec.actuators[0].amb.omega_cut,
+        k.order(),
+        design.synthesis.controller.order()
+    ));
+    let stable_at: Vec<String> = hinf_checks.iter().filter(|c| c.stable()).map(|c| format!("{}", c.speed)).collect();
+    out.push_str(&format!("# Closed loop with {} modes stable at Omega = [{}] rad/s (of {:?}).\n", args.check_modes, stable_at.join(", "), CHECK_SPEEDS));
+    out.push_str("# Inputs: sensor axis signals (s5, s11 at axis_angle); outputs: bearing-axis currents. The FMU\n# discretises the continuous law by zero-order hold at sample_rate.\n");
+    out.push_str("fmu = \"controller\"\n");
+    out.push_str(&format!("model_name = \"Thesis rig H-infinity ({}), gamma {:.4}, {} states, {} Hz\"\n\n", args.preset, design.synthesis.gamma, k.order(), args.sample_rate));
+    out.push_str(&format!("[model]\nsample_rate = {:?}\n\n", args.sample_rate));
+    for s in &pd_config.sensors {
+        out.push_str(&format!("[[model.sensors]]\nname = \"{}\"\naxis_angle = {:?}\n\n", s.name, s.axis_angle));
+    }
+    for a in &pd_config.actuators {
+        out.push_str(&format!("[[model.actuators]]\nname = \"{}\"\n\n", a.name));
+    }
+    out.push_str("[model.state_space]\ndomain = \"continuous\"\n");
+    out.push_str(&toml_matrix("A", &k.a));
+    out.push_str(&toml_matrix("B", &k.b));
+    out.push_str(&toml_matrix("C", &k.c));
+    out.push_str(&toml_matrix("D", &k.d));
+    match args.output {
+        Some(path) => std::fs::write(path, out).map_err(|e| format!("{}: {e}", path.display())),
+        None => {
+            print!("{out}");
             Ok(())
         }
     }

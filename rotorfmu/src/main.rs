@@ -43,6 +43,15 @@ usage:
       H-infinity synthesis (two Riccati equations, gamma iteration) on a generic augmented plant:
       JSON with A, B, C, D (arrays of rows) and the channel sizes nw, nu, nz, ny. Reports gamma,
       the closed loop's H-infinity norm computed independently, and the controller u = K y.
+  rotorfmu design hinf --rotor <rotor.toml> --preset hard|soft [--speed OMEGA] [--modes N]
+           [--order K] [--sample-rate HZ] [--check-modes M] [--pd <pd-controller.toml>]
+           [--report <report.json>] [-o <controller.toml>]
+      H-infinity design for the thesis rig (docs/CONTROL.md): the augmented plant of thesis
+      Fig. 3.8 on the first N modes (default 10) at OMEGA rad/s (default 0), weights of the
+      preset, balanced truncation to K states, a controller description for the controller FMU
+      (continuous, discretised by the FMU at HZ, default 8192), and a report: gamma, closed-loop
+      poles and peak sigma(H) with M modes (default 40) at 0, 151, 314, 628 rad/s next to the PD
+      controller (default configs/rig-pd-controller.toml).
   rotorfmu plot-amb <out.svg|out.png>
       Force-current and force-displacement characteristics of the thesis bearing: nonlinear
       (2.8), saturated (2.14) and linearised (2.10), as thesis Fig. 2.6.";
@@ -107,7 +116,10 @@ struct Args {
 }
 
 /// Options that take a value; anything else starting with `--` is a flag.
-const VALUE_OPTIONS: &[&str] = &["--speeds", "--csv", "--modes", "--plot", "--speed", "--from", "--to", "--freqs"];
+const VALUE_OPTIONS: &[&str] = &[
+    "--speeds", "--csv", "--modes", "--plot", "--speed", "--from", "--to", "--freqs", "--rotor", "--preset", "--order", "--sample-rate",
+    "--check-modes", "--pd", "--report",
+];
 const FLAGS: &[&str] = &["--shapes"];
 
 fn parse_args() -> Result<Args, String> {
@@ -140,7 +152,13 @@ fn parse_args() -> Result<Args, String> {
             s => return Err(format!("unexpected argument '{s}'\n{USAGE}")),
         }
     }
-    let file = file.ok_or_else(|| format!("missing the file argument\n{USAGE}"))?;
+    // `design hinf --rotor <rotor.toml>` takes its input file from the option.
+    let file = match (file, options.get("--rotor")) {
+        (Some(_), Some(_)) if command == "design hinf" => return Err(format!("design hinf: give a plant JSON or --rotor, not both\n{USAGE}")),
+        (Some(f), _) => f,
+        (None, Some(r)) if command == "design hinf" => PathBuf::from(r),
+        _ => return Err(format!("missing the file argument\n{USAGE}")),
+    };
     Ok(Args { command, file, output, binary, options })
 }
 
@@ -205,6 +223,40 @@ fn amb_reference(path: &Path) -> Result<(), String> {
     Ok(())
 }
 
+fn design_hinf_rig(args: &Args) -> Result<(), String> {
+    let o = &args.options;
+    let number = |name: &str, default: f64| -> Result<f64, String> {
+        match o.get(name) {
+            None => Ok(default),
+            Some(v) => v.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| format!("{name} {v}: not a finite number")),
+        }
+    };
+    let count = |name: &str| -> Result<Option<usize>, String> {
+        o.get(name).map(|v| v.parse::<usize>().ok().filter(|&n| n > 0).ok_or_else(|| format!("{name} {v}: not a positive integer"))).transpose()
+    };
+    let preset = o.get("--preset").ok_or_else(|| format!("design hinf --rotor: --preset hard|soft is required\n{USAGE}"))?;
+    let pd = o.get("--pd").map(PathBuf::from).unwrap_or_else(|| PathBuf::from("configs/rig-pd-controller.toml"));
+    let report = o.get("--report").map(PathBuf::from);
+    let sample_rate = number("--sample-rate", 8192.0)?;
+    if !(sample_rate > 0.0) {
+        return Err(format!("--sample-rate {sample_rate}: must be > 0 [Hz]"));
+    }
+    let command_line = std::iter::once("rotorfmu".to_string()).chain(std::env::args().skip(1)).collect::<Vec<_>>().join(" ");
+    design::hinf_rig(&design::RigDesignArgs {
+        rotor: &args.file,
+        preset: preset.clone(),
+        speed: number("--speed", 0.0)?,
+        modes: count("--modes")?.unwrap_or(10),
+        order: count("--order")?,
+        sample_rate,
+        check_modes: count("--check-modes")?.unwrap_or(40),
+        pd_controller: &pd,
+        output: args.output.as_deref(),
+        report: report.as_deref(),
+        command_line,
+    })
+}
+
 fn run() -> Result<(), String> {
     let args = parse_args()?;
     match args.command.as_str() {
@@ -213,6 +265,7 @@ fn run() -> Result<(), String> {
         "campbell" => return rotor_commands::campbell(&args.file, &args.options),
         "modes" => return rotor_commands::modes(&args.file, &args.options),
         "frf" => return rotor_commands::frf(&args.file, &args.options),
+        "design hinf" if args.options.contains_key("--rotor") => return design_hinf_rig(&args),
         "design hinf" => return design::hinf(&args.file, args.output.as_deref()),
         "describe" | "export" => {}
         other => return Err(format!("unknown command '{other}'\n{USAGE}")),

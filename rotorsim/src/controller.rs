@@ -397,6 +397,27 @@ impl Controller {
         })
     }
 
+    /// The continuous linear law of a PD or continuous `[model.state_space]` description, as
+    /// the controller runs it (PD: the same derivative-filter realisation), for closed-loop
+    /// analysis with a plant (sensor axis signals in, actuator axis currents out). Integrators
+    /// and LPV laws are refused: they are not one LTI law.
+    pub fn continuous_law(config: &ControllerConfig) -> Result<Lti, String> {
+        let (inputs, outputs) = (2 * config.sensors.len(), 2 * config.actuators.len());
+        if !config.pd.is_empty() {
+            let mut integrators = Vec::new();
+            let (lti, _) = Self::pd_law(config, &mut integrators)?;
+            if !integrators.is_empty() {
+                return Err("pd: a law with integrators (k_i != 0) is not one LTI law".into());
+            }
+            return Ok(lti);
+        }
+        match &config.state_space {
+            Some(s) if s.domain == Domain::Continuous => Lti::from_config("state_space", s, inputs, outputs),
+            Some(_) => Err("state_space.domain = \"discrete\": not a continuous law".into()),
+            None => Err("no PD or state-space law (an LPV law is scheduled, not one LTI law)".into()),
+        }
+    }
+
     fn linear(lti: Lti, period: Option<f64>) -> Law {
         match period {
             Some(ts) => {

@@ -8,6 +8,8 @@
 // Checks are written `!(x < bound)` on purpose: a NaN must fail them.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod amb_design;
+pub mod amb_plant;
 pub mod balred;
 pub mod care;
 pub mod hinf;

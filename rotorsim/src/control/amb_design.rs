@@ -1,0 +1,95 @@
+//! H-infinity design for a rotor in AMBs from its description, and the closed-loop checks of
+//! SPEC 7: poles and the peak of `H` (disturbance forces -> sensor displacements) with a model
+//! of more modes than the design used (spillover), at several speeds.
+
+use super::amb_plant::{amb_plant, balance_states, augmented_plant, closed_loop, disturbance_to_sensors, peak_gain, AmbPlant, AmbPlantSpec, HinfWeights};
+use super::balred::{balanced_truncation, BalancedReduction};
+use super::hinf::{hinf_synthesis, HinfDesign, HinfOptions};
+use super::statespace::StateSpace;
+use crate::rotor::model::RotorModel;
+use crate::rotor::reduced::{ReducedRotor, Reduction};
+
+#[derive(Clone, Debug)]
+pub struct AmbDesignOptions {
+    /// Modes of the design model.
+    pub modes: usize,
+    /// Design speed [rad/s].
+    pub speed: f64,
+    pub weights: HinfWeights,
+    /// Balanced truncation of the controller to this order.
+    pub order: Option<usize>,
+}
+
+#[derive(Clone, Debug)]
+pub struct AmbDesign {
+    pub synthesis: HinfDesign,
+    /// The controller to run: the synthesised one, or its balanced truncation.
+    pub controller: StateSpace,
+    pub reduction: Option<BalancedReduction>,
+    /// The design plant (unweighted) at the design speed.
+    pub plant: AmbPlant,
+    pub augmented_order: usize,
+}
+
+/// The plant of `spec` on the first `modes` modes of `model` at `speed`.
+pub fn plant_with_modes(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: f64) -> Result<AmbPlant, String> {
+    let rotor = ReducedRotor::new(model, Reduction::Modes(modes))?;
+    amb_plant(&rotor, model, spec, speed)
+}
+
+/// Synthesis on the augmented plant of Fig. 3.8 and optional balanced truncation.
+pub fn design_amb_hinf(model: &RotorModel, spec: &AmbPlantSpec, options: &AmbDesignOptions) -> Result<AmbDesign, String> {
+    let plant = plant_with_modes(model, spec, options.modes, options.speed)?;
+    let mut augmented = augmented_plant(&plant, &options.weights)?;
+    augmented.sys = balance_states(&augmented.sys);
+    let synthesis = hinf_synthesis(&augmented, HinfOptions::default())?;
+    let (controller, reduction) = match options.order {
+        Some(k) if k < synthesis.controller.order() => {
+            let r = balanced_truncation(&synthesis.controller, k).map_err(|e| format!("controller reduction: {e}"))?;
+            (r.reduced.clone(), Some(r))
+        }
+        _ => (synthesis.controller.clone(), None),
+    };
+    Ok(AmbDesign { synthesis, controller, reduction, plant, augmented_order: augmented.sys.order() })
+}
+
+/// One closed-loop check.
+#[derive(Clone, Debug)]
+pub struct LoopCheck {
+    pub speed: f64,
+    pub modes: usize,
+    /// Largest real part of the closed-loop poles [1/s].
+    pub max_real_part: f64,
+    /// The pole with the largest real part.
+    pub worst_pole: (f64, f64),
+    /// Peak of the largest singular value of `H` on the grid (stable loops only, else NaN)
+    /// [m/N], and its frequency [rad/s].
+    pub peak_h: f64,
+    pub peak_h_frequency: f64,
+}
+
+impl LoopCheck {
+    pub fn stable(&self) -> bool {
+        self.max_real_part < 0.0
+    }
+}
+
+/// Closes `i = K y` around the plant of `spec` on `modes` modes at `speed`.
+pub fn check_loop(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: f64, controller: &StateSpace, frequencies: &[f64]) -> Result<LoopCheck, String> {
+    let rotor = ReducedRotor::new(model, Reduction::Modes(modes))?;
+    let plant = amb_plant(&rotor, model, spec, speed)?;
+    // Balanced before the eigenvalues: unscaled, rounding moved lightly damped poles by ~0.5 1/s.
+    let cl = balance_states(&closed_loop(&plant, controller)?);
+    let poles = cl.poles()?;
+    let worst = poles.iter().copied().fold(None, |acc: Option<faer::c64>, p| match acc {
+        Some(q) if q.re >= p.re => Some(q),
+        _ => Some(p),
+    });
+    let worst = worst.map(|p| (p.re, p.im)).unwrap_or((f64::NEG_INFINITY, 0.0));
+    let (peak_h, peak_h_frequency) = if worst.0 < 0.0 {
+        peak_gain(&disturbance_to_sensors(&cl, plant.sensors), frequencies)?
+    } else {
+        (f64::NAN, f64::NAN)
+    };
+    Ok(LoopCheck { speed, modes: rotor.modes, max_real_part: worst.0, worst_pole: worst, peak_h, peak_h_frequency })
+}

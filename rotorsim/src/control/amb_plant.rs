@@ -1,0 +1,412 @@
+//! The linear plant of a rotor in active magnetic bearings and the augmented plant of thesis
+//! Fig. 3.8 (no inner PD loop) for H-infinity design (SPEC.md section 7, docs/CONTROL.md).
+//!
+//! # Plant (signal convention of `rotorsim::controller`)
+//! Rotor: the reduced modal model `eta'' + (C~ + Omega G~) eta' + K~ eta = Phi^T f` at a fixed
+//! speed (thesis 2.57, [`ReducedRotor::state_matrix`]). At each actuator station the linearised
+//! AMB (2.10), in the bearing axes `r_b = R(a) [r_z; r_y]`,
+//! `R(a) = [[cos a, sin a], [-sin a, cos a]]`: bearing force `F_b = k_i i + k_s r_b` on the rotor
+//! (SPEC 4 sign: positive current and displacement both push towards `+r`), optionally through
+//! the low-pass `omega_cut / (s + omega_cut)` (2.13); the station force is `R(a)' F_b` plus the
+//! disturbance force `d` (station frame z, y). Outputs: the sensor axis signals
+//! `y = R(a_s) [r_z; r_y]` at each sensor station, and the actuator displacements in bearing axes
+//! `r_b` (for reading the actuator effort as a force).
+//!
+//! Inputs `[d; i]`: 2 disturbance forces per actuator station (z, y), then 2 control currents
+//! per actuator (bearing axes 1, 2: the controller's `<actuator>.i_z`, `.i_y`). Outputs
+//! `[y; r_b]`: 2 per sensor, then 2 per actuator. So a controller description with the same
+//! sensors and actuators, in the same order, closes the loop as `i = K y`.
+
+use super::dense::*;
+use super::hinf::AugmentedPlant;
+use super::statespace::{lft_lower, StateSpace};
+use crate::amb::AmbParameters;
+use crate::rotor::model::RotorModel;
+use crate::rotor::reduced::ReducedRotor;
+use faer::Mat;
+
+/// An AMB acting at a rotor station.
+#[derive(Clone, Debug)]
+pub struct PlantActuator {
+    pub station: String,
+    /// `k_i`, `k_s`, `omega_cut` and `axis_angle` are used (linearised at the centre).
+    pub amb: AmbParameters,
+}
+
+/// A displacement sensor at a rotor station, measuring along axes rotated by `axis_angle`.
+#[derive(Clone, Debug)]
+pub struct PlantSensor {
+    pub station: String,
+    pub axis_angle: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct AmbPlantSpec {
+    pub actuators: Vec<PlantActuator>,
+    pub sensors: Vec<PlantSensor>,
+    /// Apply the force low-pass (2.13) of each bearing.
+    pub low_pass: bool,
+    /// Modal damping ratio added to every elastic mode (`2 zeta omega_k` on the diagonal of the
+    /// mass-normalised modal damping; rigid-body modes get none). 0 keeps the rotor as described.
+    pub modal_damping_ratio: f64,
+}
+
+/// The linear rotor-AMB plant; see the module documentation for the channel order.
+#[derive(Clone, Debug)]
+pub struct AmbPlant {
+    pub sys: StateSpace,
+    pub actuators: usize,
+    pub sensors: usize,
+    /// `k_i` of each actuator (for the effort read as a force).
+    pub k_i: Vec<f64>,
+    /// `k_s` of each actuator.
+    pub k_s: Vec<f64>,
+}
+
+/// `R(a)`: station (z, y) to axes (1, 2), the convention of `AmbParameters::to_bearing_axes`.
+pub fn axis_rotation(angle: f64) -> [[f64; 2]; 2] {
+    let (s, c) = angle.sin_cos();
+    [[c, s], [-s, c]]
+}
+
+/// Rows `[rz; ry]` of the modal basis at a station (2 x modes).
+fn station_rows(rotor: &ReducedRotor, model: &RotorModel, station: &str) -> Result<Mat<f64>, String> {
+    let st = model.station(station).ok_or_else(|| format!("station \"{station}\" is not in the rotor description"))?;
+    let (rz, ry) = (st.rz, st.ry);
+    Ok(Mat::<f64>::from_fn(2, rotor.modes, |r, k| rotor.basis[(if r == 0 { rz } else { ry }, k)]))
+}
+
+fn rot_mat(angle: f64) -> Mat<f64> {
+    let r = axis_rotation(angle);
+    Mat::<f64>::from_fn(2, 2, |i, j| r[i][j])
+}
+
+/// The plant at speed `omega` [rad/s].
+pub fn amb_plant(rotor: &ReducedRotor, model: &RotorModel, spec: &AmbPlantSpec, omega: f64) -> Result<AmbPlant, String> {
+    let n = rotor.modes;
+    let na = spec.actuators.len();
+    let ns = spec.sensors.len();
+    if na == 0 || ns == 0 {
+        return Err("the plant needs at least one actuator and one sensor".into());
+    }
+    let nf = if spec.low_pass { 2 * na } else { 0 };
+    let order = 2 * n + nf;
+    let mut a = zeros(order, order);
+    a.as_mut().submatrix_mut(0, 0, 2 * n, 2 * n).copy_from(rotor.state_matrix(omega).as_ref());
+    for (k, w) in rotor.frequencies.iter().enumerate() {
+        // Rigid-body modes (w ~ 0) get no damping: 2 zeta w is then ~0 anyway.
+        a[(n + k, n + k)] -= 2.0 * spec.modal_damping_ratio * w;
+    }
+    let mut b = zeros(order, 4 * na);
+    let mut c = zeros(2 * ns + 2 * na, order);
+    for (j, act) in spec.actuators.iter().enumerate() {
+        let phi = station_rows(rotor, model, &act.station)?;
+        let rot = rot_mat(act.amb.axis_angle);
+        let (k_i, k_s) = (act.amb.k_i(), act.amb.k_s());
+        let phi_t = t(&phi);
+        // Disturbance force in the station frame enters directly: Phi' d.
+        b.as_mut().submatrix_mut(n, 2 * j, n, 2).copy_from(phi_t.as_ref());
+        let r_b = &rot * &phi; // bearing-axis displacement per modal coordinate
+        c.as_mut().submatrix_mut(2 * ns + 2 * j, 0, 2, n).copy_from(r_b.as_ref());
+        if spec.low_pass {
+            // f' = omega_cut (k_i i + k_s r_b - f); station force R' f.
+            let wc = act.amb.omega_cut;
+            let f0 = 2 * n + 2 * j;
+            a.as_mut().submatrix_mut(n, f0, n, 2).copy_from((&phi_t * &t(&rot)).as_ref());
+            a.as_mut().submatrix_mut(f0, 0, 2, n).copy_from(scale(&r_b, wc * k_s).as_ref());
+            for ax in 0..2 {
+                a[(f0 + ax, f0 + ax)] = -wc;
+                b[(f0 + ax, 2 * na + 2 * j + ax)] = wc * k_i;
+            }
+        } else {
+            // Station force R' (k_i i + k_s R r) = k_i R' i + k_s r (R orthogonal).
+            let stiff = scale(&(&phi_t * &phi), k_s);
+            let mut block = a.as_mut().submatrix_mut(n, 0, n, n);
+            for r in 0..n {
+                for k in 0..n {
+                    block[(r, k)] += stiff[(r, k)];
+                }
+            }
+            b.as_mut().submatrix_mut(n, 2 * na + 2 * j, n, 2).copy_from(scale(&(&phi_t * &t(&rot)), k_i).as_ref());
+        }
+    }
+    for (s, sensor) in spec.sensors.iter().enumerate() {
+        let phi = station_rows(rotor, model, &sensor.station)?;
+        let y = &rot_mat(sensor.axis_angle) * &phi;
+        c.as_mut().submatrix_mut(2 * s, 0, 2, n).copy_from(y.as_ref());
+    }
+    let d = zeros(2 * ns + 2 * na, 4 * na);
+    Ok(AmbPlant {
+        sys: StateSpace::new(a, b, c, d)?,
+        actuators: na,
+        sensors: ns,
+        k_i: spec.actuators.iter().map(|a| a.amb.k_i()).collect(),
+        k_s: spec.actuators.iter().map(|a| a.amb.k_s()).collect(),
+    })
+}
+
+/// First-order weight of template (3.25), per channel: `W(s) = w (s/a + 1) / (s/(a b) + 1)`;
+/// DC gain `w`, high-frequency gain `b w`. `b = 1` (or `a = inf`) is the static gain `w`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Weight {
+    pub gain: f64,
+    /// Corner `a` [rad/s] of the zero.
+    pub corner: f64,
+    /// `b`: ratio of the high- to the low-frequency gain.
+    pub ratio: f64,
+}
+
+impl Weight {
+    pub fn constant(gain: f64) -> Self {
+        Weight { gain, corner: f64::INFINITY, ratio: 1.0 }
+    }
+
+    pub fn is_static(&self) -> bool {
+        self.ratio == 1.0 || !self.corner.is_finite()
+    }
+
+    /// `channels` copies on the diagonal. `W(s) = w b (s + a)/(s + a b)
+    /// = w b + w a b (1 - b) / (s + a b)`.
+    pub fn diagonal(&self, channels: usize) -> StateSpace {
+        if self.is_static() {
+            return StateSpace::gain(scale(&eye(channels), self.gain));
+        }
+        let (w, a, b) = (self.gain, self.corner, self.ratio);
+        StateSpace {
+            a: scale(&eye(channels), -a * b),
+            b: eye(channels),
+            c: scale(&eye(channels), w * a * b * (1.0 - b)),
+            d: scale(&eye(channels), w * b),
+            sample_time: None,
+        }
+    }
+
+    /// `|W(j omega)|`.
+    pub fn magnitude(&self, omega: f64) -> f64 {
+        if self.is_static() {
+            return self.gain.abs();
+        }
+        let (a, b) = (self.corner, self.ratio);
+        self.gain.abs() * (1.0 + (omega / a).powi(2)).sqrt() / (1.0 + (omega / (a * b)).powi(2)).sqrt()
+    }
+}
+
+/// What the actuator-effort weight penalises.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EffortSignal {
+    /// The control currents `i` [A].
+    Current,
+    /// The static bearing forces `k_i i + k_s r_b` [N] (before the low-pass).
+    Force,
+}
+
+/// The weights of the augmented plant of Fig. 3.8, each diagonal over its channels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HinfWeights {
+    /// `W_d`: disturbance forces [N] at the actuator stations.
+    pub disturbance: Weight,
+    /// `W_n`: sensor noise [m].
+    pub noise: Weight,
+    /// `W_yi`: sensor displacements.
+    pub displacement: Weight,
+    /// `W_a`: actuator effort.
+    pub effort: Weight,
+    pub effort_signal: EffortSignal,
+}
+
+impl HinfWeights {
+    /// The presets of docs/CONTROL.md: `hard` (3.33) and `soft` (3.34) as read there.
+    pub fn preset(name: &str) -> Result<Self, String> {
+        let two_pi = 2.0 * std::f64::consts::PI;
+        let displacement = Weight::constant(1000.0);
+        let noise = Weight::constant(3e-4);
+        match name {
+            "hard" => Ok(HinfWeights {
+                disturbance: Weight::constant(120.0),
+                noise,
+                displacement,
+                effort: Weight { gain: 6e-5, corner: two_pi * 1000.0, ratio: PRESET_EFFORT_RATIO },
+                effort_signal: EffortSignal::Force,
+            }),
+            "soft" => Ok(HinfWeights {
+                disturbance: Weight::constant(80.0),
+                noise,
+                displacement,
+                effort: Weight { gain: 1.8e-4, corner: two_pi * 250.0, ratio: PRESET_EFFORT_RATIO },
+                effort_signal: EffortSignal::Force,
+            }),
+            other => Err(format!("unknown weight preset \"{other}\" (hard, soft)")),
+        }
+    }
+}
+
+/// High- to low-frequency gain ratio `b` of the presets' `W_a` (docs/CONTROL.md: the OCR lost
+/// the pole; it sets how hard the effort is penalised above the operating range).
+pub const PRESET_EFFORT_RATIO: f64 = 100.0;
+
+/// Block-diagonal (parallel, unconnected) composition.
+pub fn append(systems: &[&StateSpace]) -> StateSpace {
+    let n: usize = systems.iter().map(|s| s.order()).sum();
+    let m: usize = systems.iter().map(|s| s.inputs()).sum();
+    let p: usize = systems.iter().map(|s| s.outputs()).sum();
+    let (mut a, mut b, mut c, mut d) = (zeros(n, n), zeros(n, m), zeros(p, n), zeros(p, m));
+    let (mut x0, mut u0, mut y0) = (0, 0, 0);
+    for s in systems {
+        let (ni, mi, pi) = (s.order(), s.inputs(), s.outputs());
+        a.as_mut().submatrix_mut(x0, x0, ni, ni).copy_from(s.a.as_ref());
+        b.as_mut().submatrix_mut(x0, u0, ni, mi).copy_from(s.b.as_ref());
+        c.as_mut().submatrix_mut(y0, x0, pi, ni).copy_from(s.c.as_ref());
+        d.as_mut().submatrix_mut(y0, u0, pi, mi).copy_from(s.d.as_ref());
+        x0 += ni;
+        u0 += mi;
+        y0 += pi;
+    }
+    StateSpace { a, b, c, d, sample_time: None }
+}
+
+/// Static interconnection of `s`: its inputs are `u_s = M y_s + N e` from its own outputs and the
+/// external inputs `e`; the external outputs are `q = P y_s + Q e`. With `L = (I - D M)^-1`:
+/// `y_s = L (C x + D N e)`.
+pub fn interconnect(s: &StateSpace, m: &Mat<f64>, n: &Mat<f64>, p: &Mat<f64>, q: &Mat<f64>) -> Result<StateSpace, String> {
+    let l = inv(&(&eye(s.outputs()) - &s.d * m), "I - D M (algebraic loop of the interconnection)")?;
+    let y_x = &l * &s.c;
+    let y_e = &l * &(&s.d * n);
+    let u_x = m * &y_x;
+    let u_e = m * &y_e + n;
+    StateSpace::new(&s.a + &s.b * &u_x, &s.b * &u_e, p * &y_x, p * &y_e + q)
+}
+
+/// The augmented plant of thesis Fig. 3.8. Inputs `[w_d (2 per actuator); w_n (2 per sensor);
+/// i (2 per actuator)]`, outputs `[z_y = W_yi y (2 per sensor); z_a = W_a effort (2 per
+/// actuator); y + W_n w_n (2 per sensor)]`; disturbance `d = W_d w_d`.
+pub fn augmented_plant(plant: &AmbPlant, weights: &HinfWeights) -> Result<AugmentedPlant, String> {
+    let (na, ns) = (plant.actuators, plant.sensors);
+    let (nd, ny) = (2 * na, 2 * ns);
+    let wd = weights.disturbance.diagonal(nd);
+    let wn = weights.noise.diagonal(ny);
+    let wy = weights.displacement.diagonal(ny);
+    let wa = weights.effort.diagonal(nd);
+    let s = append(&[&plant.sys, &wd, &wn, &wy, &wa]);
+    // Offsets of the composed system's inputs [d, i, wd_in, wn_in, wy_in, wa_in] and outputs
+    // [y, r_b, wd_out, wn_out, wy_out, wa_out]; external e = [w_d, w_n, i], q = [z_y, z_a, y_meas].
+    let (in_d, in_i, in_wd, in_wn, in_wy, in_wa) = (0, nd, 2 * nd, 3 * nd, 3 * nd + ny, 3 * nd + 2 * ny);
+    let (out_y, out_rb, out_wd, out_wn, out_wy, out_wa) = (0, ny, ny + nd, ny + 2 * nd, 2 * ny + 2 * nd, 3 * ny + 2 * nd);
+    let (e_wd, e_wn, e_i) = (0, nd, nd + ny);
+    let (q_zy, q_za, q_y) = (0, ny, ny + nd);
+    let (ms, ps) = (s.inputs(), s.outputs());
+    let (ne, nq) = (nd + ny + nd, ny + nd + ny);
+    let (mut m, mut nn, mut p, q) = (zeros(ms, ps), zeros(ms, ne), zeros(nq, ps), zeros(nq, ne));
+    for k in 0..nd {
+        m[(in_d + k, out_wd + k)] = 1.0; // d = W_d w_d
+        nn[(in_i + k, e_i + k)] = 1.0; // the plant's current is the control input
+        nn[(in_wd + k, e_wd + k)] = 1.0;
+        p[(q_za + k, out_wa + k)] = 1.0;
+        let actuator = k / 2;
+        match weights.effort_signal {
+            EffortSignal::Current => nn[(in_wa + k, e_i + k)] = 1.0,
+            EffortSignal::Force => {
+                nn[(in_wa + k, e_i + k)] = plant.k_i[actuator];
+                m[(in_wa + k, out_rb + k)] = plant.k_s[actuator];
+            }
+        }
+    }
+    for k in 0..ny {
+        nn[(in_wn + k, e_wn + k)] = 1.0;
+        m[(in_wy + k, out_y + k)] = 1.0; // W_yi acts on the true displacement
+        p[(q_zy + k, out_wy + k)] = 1.0;
+        p[(q_y + k, out_y + k)] = 1.0; // measurement = displacement + weighted noise
+        p[(q_y + k, out_wn + k)] = 1.0;
+    }
+    let sys = interconnect(&s, &m, &nn, &p, &q)?;
+    AugmentedPlant::new(sys, nd + ny, nd, ny + nd, ny)
+}
+
+/// The plant with its sensor outputs also as measurement: inputs `[d; i]`, outputs `[y; r_b; y]`,
+/// for `lft_lower` with a controller `i = K y`.
+fn plant_for_loop(plant: &AmbPlant) -> StateSpace {
+    let ny = 2 * plant.sensors;
+    let c = blocks(&[&[&plant.sys.c], &[&sub(&plant.sys.c, 0, ny, 0, plant.sys.order())]]);
+    let d = zeros(c.nrows(), plant.sys.inputs());
+    StateSpace { a: plant.sys.a.clone(), b: plant.sys.b.clone(), c, d, sample_time: None }
+}
+
+/// The closed loop of the plant with `i = K y`, from the disturbance forces `d` (station frame)
+/// to `[y; r_b]`. Its first `2 * sensors` outputs are `H` of SPEC 7 (forces -> sensor
+/// displacements); its poles are the closed-loop poles.
+pub fn closed_loop(plant: &AmbPlant, controller: &StateSpace) -> Result<StateSpace, String> {
+    let ny = 2 * plant.sensors;
+    let nu = 2 * plant.actuators;
+    let full = plant_for_loop(plant);
+    lft_lower(&full, nu, ny, controller)
+}
+
+/// `H(s)` of the closed loop: disturbance forces to sensor displacements.
+pub fn disturbance_to_sensors(closed: &StateSpace, sensors: usize) -> StateSpace {
+    let ny = 2 * sensors;
+    StateSpace { a: closed.a.clone(), b: closed.b.clone(), c: sub(&closed.c, 0, ny, 0, closed.order()), d: sub(&closed.d, 0, ny, 0, closed.inputs()), sample_time: None }
+}
+
+/// Largest singular value of a system's frequency response on a grid, and where.
+pub fn peak_gain(sys: &StateSpace, frequencies: &[f64]) -> Result<(f64, f64), String> {
+    let mut best = (0.0, f64::NAN);
+    for &w in frequencies {
+        let g = sys.sigma_max_at(w)?;
+        if g > best.0 {
+            best = (g, w);
+        }
+    }
+    Ok(best)
+}
+
+/// `count` logarithmically spaced frequencies from `low` to `high` [rad/s].
+pub fn log_grid(low: f64, high: f64, count: usize) -> Vec<f64> {
+    (0..count).map(|k| low * (high / low).powf(k as f64 / (count - 1).max(1) as f64)).collect()
+}
+
+/// The same system in diagonally scaled state coordinates `x = T x~` (`T` powers of 2, so the
+/// scaling is exact), chosen by Osborne's iteration (as LAPACK's dgebal) so that each state's
+/// row and column of `A` have similar norms. Physical units make the rotor plant badly scaled
+/// (modal displacements ~1e-4, velocities ~1, filter forces ~1e3, `A` entries up to
+/// `omega_cut k_s ~ 1e10`); the rank tests of the synthesis are relative to `|A|`, and they
+/// misjudged detectable modes before this. Input-output behaviour is unchanged.
+pub fn balance_states(sys: &StateSpace) -> StateSpace {
+    let n = sys.order();
+    let mut a = sys.a.clone();
+    let mut tvec = vec![1.0f64; n];
+    for _sweep in 0..100 {
+        let mut converged = true;
+        for i in 0..n {
+            let col: f64 = (0..n).filter(|&r| r != i).map(|r| a[(r, i)].abs()).sum();
+            let row: f64 = (0..n).filter(|&c| c != i).map(|c| a[(i, c)].abs()).sum();
+            if col == 0.0 || row == 0.0 {
+                continue;
+            }
+            let mut f = 1.0;
+            let (mut c, mut r) = (col, row);
+            while c < r / 2.0 {
+                c *= 2.0;
+                r /= 2.0;
+                f *= 2.0;
+            }
+            while c >= r * 2.0 {
+                c /= 2.0;
+                r *= 2.0;
+                f /= 2.0;
+            }
+            if (c + r) < 0.95 * (col + row) {
+                converged = false;
+                tvec[i] *= f;
+                for k in 0..n {
+                    a[(k, i)] *= f; // column i of A T
+                    a[(i, k)] /= f; // row i of T^-1 A
+                }
+            }
+        }
+        if converged {
+            break;
+        }
+    }
+    let b = Mat::<f64>::from_fn(n, sys.inputs(), |r, c| sys.b[(r, c)] / tvec[r]);
+    let c = Mat::<f64>::from_fn(sys.outputs(), n, |r, k| sys.c[(r, k)] * tvec[k]);
+    StateSpace { a, b, c, d: sys.d.clone(), sample_time: sys.sample_time }
+}
