@@ -2,7 +2,7 @@
 
 use rotorsim::amb::AmbParameters;
 use rotorsim::control::amb_design::{check_loop, design_amb_hinf, AmbDesignOptions, LoopCheck};
-use rotorsim::control::amb_plant::{log_grid, AmbPlantSpec, HinfWeights, PlantActuator, PlantSensor};
+use rotorsim::control::amb_plant::{AmbPlantSpec, EffortSignal, HinfWeights, PlantActuator, PlantSensor};
 use rotorsim::control::{hinf_norm, hinf_synthesis, read_plant_json, HinfOptions, StateSpace};
 use rotorsim::controller::{Controller, ControllerConfig};
 use rotorsim::rotor::{RotorConfig, RotorModel};
@@ -66,6 +66,45 @@ pub struct RigDesignArgs<'a> {
     pub report: Option<&'a Path>,
     /// The command line, recorded in the controller file's header.
     pub command_line: String,
+    /// Changes to the preset's weights.
+    pub weight_overrides: WeightOverrides,
+    /// Modal damping ratio of the design model and of the check model.
+    pub design_damping: f64,
+    pub check_damping: f64,
+}
+
+/// Optional changes to a preset (docs/CONTROL.md, the spillover study).
+#[derive(Default)]
+pub struct WeightOverrides {
+    /// `W_yi` corner [Hz] and high-frequency ratio: a rising `W_yi` bounds `T_o` above the
+    /// modelled band (roll-off).
+    pub displacement_corner_hz: Option<f64>,
+    pub displacement_ratio: Option<f64>,
+    pub effort_ratio: Option<f64>,
+    pub effort_corner_hz: Option<f64>,
+    pub effort_signal: Option<EffortSignal>,
+}
+
+impl WeightOverrides {
+    fn apply(&self, mut w: HinfWeights) -> HinfWeights {
+        let two_pi = 2.0 * std::f64::consts::PI;
+        if let Some(f) = self.displacement_corner_hz {
+            w.displacement.corner = two_pi * f;
+        }
+        if let Some(b) = self.displacement_ratio {
+            w.displacement.ratio = b;
+        }
+        if let Some(f) = self.effort_corner_hz {
+            w.effort.corner = two_pi * f;
+        }
+        if let Some(b) = self.effort_ratio {
+            w.effort.ratio = b;
+        }
+        if let Some(e) = self.effort_signal {
+            w.effort_signal = e;
+        }
+        w
+    }
 }
 
 /// Speeds of the closed-loop checks [rad/s]: standstill, the thesis's 151 and 314 rad/s, and the
@@ -126,23 +165,25 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
     let at = |e: String| format!("{}: {e}", args.rotor.display());
     let text = std::fs::read_to_string(args.rotor).map_err(|e| at(e.to_string()))?;
     let model = RotorModel::assemble(&RotorConfig::from_toml(&text).map_err(at)?).map_err(at)?;
-    let spec = rig_spec();
-    let weights = HinfWeights::preset(&args.preset)?;
+    let mut spec = rig_spec();
+    spec.modal_damping_ratio = args.design_damping;
+    let mut check_spec = rig_spec();
+    check_spec.modal_damping_ratio = args.check_damping;
+    let weights = args.weight_overrides.apply(HinfWeights::preset(&args.preset)?);
     let options = AmbDesignOptions { modes: args.modes, speed: args.speed, weights, order: args.order };
     let started = std::time::Instant::now();
     let design = design_amb_hinf(&model, &spec, &options).map_err(at)?;
     let design_seconds = started.elapsed().as_secs_f64();
     let (pd_config, pd) = controller_law(args.pd_controller)?;
-    let grid = log_grid(1.0, 2.0e4, 600);
     let mut hinf_checks = Vec::new();
     let mut pd_checks = Vec::new();
-    let design_check = check_loop(&model, &spec, args.modes, args.speed, &design.controller, &grid).map_err(at)?;
+    let design_check = check_loop(&model, &spec, args.modes, args.speed, &design.controller).map_err(at)?;
     for &speed in &CHECK_SPEEDS {
-        hinf_checks.push(check_loop(&model, &spec, args.check_modes, speed, &design.controller, &grid).map_err(at)?);
-        pd_checks.push(check_loop(&model, &spec, args.check_modes, speed, &pd, &grid).map_err(at)?);
+        hinf_checks.push(check_loop(&model, &check_spec, args.check_modes, speed, &design.controller).map_err(at)?);
+        pd_checks.push(check_loop(&model, &check_spec, args.check_modes, speed, &pd).map_err(at)?);
     }
     let unreduced_checks: Vec<LoopCheck> = match design.reduction {
-        Some(_) => CHECK_SPEEDS.iter().map(|&w| check_loop(&model, &spec, args.check_modes, w, &design.synthesis.controller, &grid)).collect::<Result<_, _>>().map_err(at)?,
+        Some(_) => CHECK_SPEEDS.iter().map(|&w| check_loop(&model, &check_spec, args.check_modes, w, &design.synthesis.controller)).collect::<Result<_, _>>().map_err(at)?,
         None => Vec::new(),
     };
     let report = serde_json::json!({
@@ -152,6 +193,8 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
         "weights": format!("{:?}", weights),
         "design_speed_rad_s": args.speed,
         "design_modes": args.modes,
+        "design_modal_damping_ratio": args.design_damping,
+        "check_modal_damping_ratio": args.check_damping,
         "augmented_plant_order": design.augmented_order,
         "gamma": design.synthesis.gamma,
         "gamma_rejected": design.synthesis.gamma_infeasible,

@@ -45,13 +45,15 @@ usage:
       the closed loop's H-infinity norm computed independently, and the controller u = K y.
   rotorfmu design hinf --rotor <rotor.toml> --preset hard|soft [--speed OMEGA] [--modes N]
            [--order K] [--sample-rate HZ] [--check-modes M] [--pd <pd-controller.toml>]
-           [--report <report.json>] [-o <controller.toml>]
+           [--report <report.json>] [-o <controller.toml>] [--damping Z] [--check-damping Z]
+           [--wy-corner HZ --wy-ratio B] [--wa-corner HZ] [--wa-ratio B] [--effort current|force]
       H-infinity design for the thesis rig (docs/CONTROL.md): the augmented plant of thesis
       Fig. 3.8 on the first N modes (default 10) at OMEGA rad/s (default 0), weights of the
       preset, balanced truncation to K states, a controller description for the controller FMU
       (continuous, discretised by the FMU at HZ, default 8192), and a report: gamma, closed-loop
       poles and peak sigma(H) with M modes (default 40) at 0, 151, 314, 628 rad/s next to the PD
-      controller (default configs/rig-pd-controller.toml).
+      controller (default configs/rig-pd-controller.toml). Z: modal damping ratio of the design
+      and check models (default 0); the --w* options change the preset's weights.
   rotorfmu plot-amb <out.svg|out.png>
       Force-current and force-displacement characteristics of the thesis bearing: nonlinear
       (2.8), saturated (2.14) and linearised (2.10), as thesis Fig. 2.6.";
@@ -118,7 +120,8 @@ struct Args {
 /// Options that take a value; anything else starting with `--` is a flag.
 const VALUE_OPTIONS: &[&str] = &[
     "--speeds", "--csv", "--modes", "--plot", "--speed", "--from", "--to", "--freqs", "--rotor", "--preset", "--order", "--sample-rate",
-    "--check-modes", "--pd", "--report",
+    "--check-modes", "--pd", "--report", "--wy-corner", "--wy-ratio", "--wa-corner", "--wa-ratio", "--effort", "--damping",
+    "--check-damping",
 ];
 const FLAGS: &[&str] = &["--shapes"];
 
@@ -254,6 +257,20 @@ fn design_hinf_rig(args: &Args) -> Result<(), String> {
         output: args.output.as_deref(),
         report: report.as_deref(),
         command_line,
+        weight_overrides: design::WeightOverrides {
+            displacement_corner_hz: o.get("--wy-corner").map(|_| number("--wy-corner", 0.0)).transpose()?,
+            displacement_ratio: o.get("--wy-ratio").map(|_| number("--wy-ratio", 1.0)).transpose()?,
+            effort_corner_hz: o.get("--wa-corner").map(|_| number("--wa-corner", 0.0)).transpose()?,
+            effort_ratio: o.get("--wa-ratio").map(|_| number("--wa-ratio", 1.0)).transpose()?,
+            effort_signal: match o.get("--effort").map(String::as_str) {
+                None => None,
+                Some("current") => Some(rotorsim::control::amb_plant::EffortSignal::Current),
+                Some("force") => Some(rotorsim::control::amb_plant::EffortSignal::Force),
+                Some(other) => return Err(format!("--effort {other}: current or force")),
+            },
+        },
+        design_damping: number("--damping", 0.0)?,
+        check_damping: number("--check-damping", 0.0)?,
     })
 }
 

@@ -2,10 +2,10 @@
 //! SPEC 7: poles and the peak of `H` (disturbance forces -> sensor displacements) with a model
 //! of more modes than the design used (spillover), at several speeds.
 
-use super::amb_plant::{amb_plant, balance_states, augmented_plant, closed_loop, disturbance_to_sensors, peak_gain, AmbPlant, AmbPlantSpec, HinfWeights};
+use super::amb_plant::{amb_plant, balance_states, augmented_plant, closed_loop, disturbance_to_sensors, AmbPlant, AmbPlantSpec, HinfWeights};
 use super::balred::{balanced_truncation, BalancedReduction};
 use super::hinf::{hinf_synthesis, HinfDesign, HinfOptions};
-use super::statespace::StateSpace;
+use super::statespace::{hinf_norm, StateSpace};
 use crate::rotor::model::RotorModel;
 use crate::rotor::reduced::{ReducedRotor, Reduction};
 
@@ -62,7 +62,7 @@ pub struct LoopCheck {
     pub max_real_part: f64,
     /// The pole with the largest real part.
     pub worst_pole: (f64, f64),
-    /// Peak of the largest singular value of `H` on the grid (stable loops only, else NaN)
+    /// H-infinity norm of `H`, the peak of its largest singular value (stable loops only, else NaN)
     /// [m/N], and its frequency [rad/s].
     pub peak_h: f64,
     pub peak_h_frequency: f64,
@@ -75,7 +75,7 @@ impl LoopCheck {
 }
 
 /// Closes `i = K y` around the plant of `spec` on `modes` modes at `speed`.
-pub fn check_loop(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: f64, controller: &StateSpace, frequencies: &[f64]) -> Result<LoopCheck, String> {
+pub fn check_loop(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: f64, controller: &StateSpace) -> Result<LoopCheck, String> {
     let rotor = ReducedRotor::new(model, Reduction::Modes(modes))?;
     let plant = amb_plant(&rotor, model, spec, speed)?;
     // Balanced before the eigenvalues: unscaled, rounding moved lightly damped poles by ~0.5 1/s.
@@ -87,7 +87,9 @@ pub fn check_loop(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: 
     });
     let worst = worst.map(|p| (p.re, p.im)).unwrap_or((f64::NEG_INFINITY, 0.0));
     let (peak_h, peak_h_frequency) = if worst.0 < 0.0 {
-        peak_gain(&disturbance_to_sensors(&cl, plant.sensors), frequencies)?
+        // Hamiltonian bisection, not a grid: a grid misses the peaks of lightly damped poles.
+        let norm = hinf_norm(&disturbance_to_sensors(&cl, plant.sensors), 1e-4)?;
+        (norm.value, norm.peak_frequency)
     } else {
         (f64::NAN, f64::NAN)
     };
