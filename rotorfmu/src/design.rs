@@ -1,7 +1,7 @@
 //! `rotorfmu design ...`: controller design commands on the library's synthesis.
 
 use rotorsim::amb::AmbParameters;
-use rotorsim::control::amb_design::{check_loop, design_amb_hinf, AmbDesignOptions, LoopCheck};
+use rotorsim::control::amb_design::{check_loop, design_amb_hinf, sampled_spectral_radius, AmbDesignOptions, LoopCheck};
 use rotorsim::control::amb_plant::{AmbPlantSpec, EffortSignal, HinfWeights, PlantActuator, PlantSensor};
 use rotorsim::control::{hinf_norm, hinf_synthesis, read_plant_json, HinfOptions, StateSpace};
 use rotorsim::controller::{Controller, ControllerConfig};
@@ -182,6 +182,15 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
         hinf_checks.push(check_loop(&model, &check_spec, args.check_modes, speed, &design.controller).map_err(at)?);
         pd_checks.push(check_loop(&model, &check_spec, args.check_modes, speed, &pd).map_err(at)?);
     }
+    let sampled: Vec<(f64, f64, f64)> = CHECK_SPEEDS
+        .iter()
+        .map(|&w| -> Result<(f64, f64, f64), String> {
+            let h = sampled_spectral_radius(&model, &check_spec, args.check_modes, w, &design.controller, args.sample_rate)?;
+            let p = sampled_spectral_radius(&model, &check_spec, args.check_modes, w, &pd, args.sample_rate)?;
+            Ok((w, h, p))
+        })
+        .collect::<Result<_, _>>()
+        .map_err(at)?;
     let unreduced_checks: Vec<LoopCheck> = match design.reduction {
         Some(_) => CHECK_SPEEDS.iter().map(|&w| check_loop(&model, &check_spec, args.check_modes, w, &design.synthesis.controller)).collect::<Result<_, _>>().map_err(at)?,
         None => Vec::new(),
@@ -208,6 +217,7 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
         "check_modes": args.check_modes,
         "hinf_checks": hinf_checks.iter().map(check_json).collect::<Vec<_>>(),
         "hinf_unreduced_checks": unreduced_checks.iter().map(check_json).collect::<Vec<_>>(),
+        "sampled_loop_spectral_radius": sampled.iter().map(|(w, h, p)| serde_json::json!({"speed_rad_s": w, "hinf": h, "pd": p})).collect::<Vec<_>>(),
         "pd_controller": args.pd_controller.display().to_string(),
         "pd_checks": pd_checks.iter().map(check_json).collect::<Vec<_>>(),
     });
@@ -219,10 +229,10 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
         design_check.max_real_part,
         args.check_modes
     );
-    for (h, p) in hinf_checks.iter().zip(&pd_checks) {
+    for ((h, p), s) in hinf_checks.iter().zip(&pd_checks).zip(&sampled) {
         eprintln!(
-            "  Omega {:5.0}: H-inf max Re {:10.3e} peak sigma(H) {:.3e} m/N | PD max Re {:10.3e} peak {:.3e} m/N",
-            h.speed, h.max_real_part, h.peak_h, p.max_real_part, p.peak_h
+            "  Omega {:5.0}: H-inf max Re {:10.3e} peak sigma(H) {:.3e} m/N, sampled |z| {:.6} | PD max Re {:10.3e} peak {:.3e} m/N, sampled |z| {:.6}",
+            h.speed, h.max_real_part, h.peak_h, s.1, p.max_real_part, p.peak_h, s.2
         );
     }
     if let Some(path) = args.report {
@@ -247,7 +257,16 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
         design.synthesis.controller.order()
     ));
     let stable_at: Vec<String> = hinf_checks.iter().filter(|c| c.stable()).map(|c| format!("{}", c.speed)).collect();
-    out.push_str(&format!("# Closed loop with {} modes stable at Omega = [{}] rad/s (of {:?}).\n", args.check_modes, stable_at.join(", "), CHECK_SPEEDS));
+    let sampled_at: Vec<String> = sampled.iter().filter(|s| s.1 < 1.0).map(|s| format!("{}", s.0)).collect();
+    out.push_str(&format!(
+        "# Closed loop with {} modes (modal damping {}) stable at Omega = [{}] rad/s of {:?}; sampled at {} Hz: [{}].\n",
+        args.check_modes,
+        args.check_damping,
+        stable_at.join(", "),
+        CHECK_SPEEDS,
+        args.sample_rate,
+        sampled_at.join(", ")
+    ));
     out.push_str("# Inputs: sensor axis signals (s5, s11 at axis_angle); outputs: bearing-axis currents. The FMU\n# discretises the continuous law by zero-order hold at sample_rate.\n");
     out.push_str("fmu = \"controller\"\n");
     out.push_str(&format!("model_name = \"Thesis rig H-infinity ({}), gamma {:.4}, {} states, {} Hz\"\n\n", args.preset, design.synthesis.gamma, k.order(), args.sample_rate));

@@ -3,7 +3,7 @@
 //! design run (the files are read as the controller FMU reads them).
 
 use rotorsim::amb::AmbParameters;
-use rotorsim::control::amb_design::check_loop;
+use rotorsim::control::amb_design::{check_loop, sampled_spectral_radius};
 use rotorsim::control::amb_plant::{AmbPlantSpec, PlantActuator, PlantSensor};
 use rotorsim::control::StateSpace;
 use rotorsim::controller::{Controller, ControllerConfig};
@@ -53,6 +53,9 @@ fn committed_rig_designs_are_stable_with_40_modes_at_the_design_speed() {
         let check = check_loop(&model, &spec(), 40, 151.0, &law(file)).unwrap();
         assert!(check.stable(), "{file}: {check:?}");
         assert!(check.peak_h.is_finite() && check.peak_h > 0.0);
+        // As the controller FMU runs it: zero-order hold at the file's 8192 Hz.
+        let radius = sampled_spectral_radius(&model, &spec(), 40, 151.0, &law(file), 8192.0).unwrap();
+        assert!(radius < 1.0, "{file}: sampled loop spectral radius {radius}");
         if file.contains("hard") {
             assert!(check.peak_h < pd.peak_h, "hard: peak sigma(H) {} not below PD's {}", check.peak_h, pd.peak_h);
         }

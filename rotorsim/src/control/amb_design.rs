@@ -3,7 +3,7 @@
 //! of more modes than the design used (spillover), at several speeds.
 
 use super::amb_plant::{amb_plant, balance_states, augmented_plant, closed_loop, disturbance_to_sensors, AmbPlant, AmbPlantSpec, HinfWeights};
-use super::balred::{balanced_truncation, BalancedReduction};
+use super::balred::{balanced_truncation, c2d_zoh, BalancedReduction};
 use super::hinf::{hinf_synthesis, HinfDesign, HinfOptions};
 use super::statespace::{hinf_norm, StateSpace};
 use crate::rotor::model::RotorModel;
@@ -94,4 +94,17 @@ pub fn check_loop(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: 
         (f64::NAN, f64::NAN)
     };
     Ok(LoopCheck { speed, modes: rotor.modes, max_real_part: worst.0, worst_pole: worst, peak_h, peak_h_frequency })
+}
+
+/// Largest pole magnitude of the sampled loop the controller FMU runs: plant and controller both
+/// discretised by zero-order hold at `sample_rate` [Hz] (the current is held between samples,
+/// the controller's `D` acts on the present sample, as `rotorsim::controller` does). Stable
+/// when below 1.
+pub fn sampled_spectral_radius(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: f64, controller: &StateSpace, sample_rate: f64) -> Result<f64, String> {
+    let ts = 1.0 / sample_rate;
+    let rotor = ReducedRotor::new(model, Reduction::Modes(modes))?;
+    let mut plant = amb_plant(&rotor, model, spec, speed)?;
+    plant.sys = c2d_zoh(&plant.sys, ts)?;
+    let cl = balance_states(&closed_loop(&plant, &c2d_zoh(controller, ts)?)?);
+    Ok(cl.poles()?.iter().map(|p| p.norm()).fold(0.0, f64::max))
 }

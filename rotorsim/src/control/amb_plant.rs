@@ -327,7 +327,7 @@ fn plant_for_loop(plant: &AmbPlant) -> StateSpace {
     let ny = 2 * plant.sensors;
     let c = blocks(&[&[&plant.sys.c], &[&sub(&plant.sys.c, 0, ny, 0, plant.sys.order())]]);
     let d = zeros(c.nrows(), plant.sys.inputs());
-    StateSpace { a: plant.sys.a.clone(), b: plant.sys.b.clone(), c, d, sample_time: None }
+    StateSpace { a: plant.sys.a.clone(), b: plant.sys.b.clone(), c, d, sample_time: plant.sys.sample_time }
 }
 
 /// The closed loop of the plant with `i = K y`, from the disturbance forces `d` (station frame)
