@@ -1,7 +1,7 @@
 //! `rotorfmu design ...`: controller design commands on the library's synthesis.
 
 use rotorsim::amb::AmbParameters;
-use rotorsim::control::amb_design::{check_loop, design_amb_hinf, sampled_spectral_radius, AmbDesignOptions, LoopCheck};
+use rotorsim::control::amb_design::{check_loop, design_amb_hinf, loop_abscissa, sampled_spectral_radius, stability_onset, AmbDesignOptions, LoopCheck};
 use rotorsim::control::amb_plant::{AmbPlantSpec, EffortSignal, HinfWeights, PlantActuator, PlantSensor};
 use rotorsim::control::{hinf_norm, hinf_synthesis, read_plant_json, HinfOptions, StateSpace};
 use rotorsim::controller::{Controller, ControllerConfig};
@@ -191,6 +191,22 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
         })
         .collect::<Result<_, _>>()
         .map_err(at)?;
+    // Where the LTI design loses stability on the check model, above and below the design speed
+    // (SPEC 8 asks for the onset), to 1 rad/s between the design speed and the nearest unstable
+    // check speed.
+    let mut onsets = serde_json::Map::new();
+    let at_design = loop_abscissa(&model, &check_spec, args.check_modes, args.speed, &design.controller).map_err(at)?;
+    if at_design < 0.0 {
+        let above = hinf_checks.iter().find(|c| c.speed > args.speed && !c.stable());
+        let below = hinf_checks.iter().rev().find(|c| c.speed < args.speed && !c.stable());
+        for (key, found) in [("above_design_speed_rad_s", above), ("below_design_speed_rad_s", below)] {
+            if let Some(c) = found {
+                let w = stability_onset(&model, &check_spec, args.check_modes, &design.controller, args.speed, c.speed, 1.0).map_err(at)?;
+                eprintln!("  stability lost {} the design speed at about {w:.0} rad/s", if key.starts_with("above") { "above" } else { "below" });
+                onsets.insert(key.into(), serde_json::json!(w));
+            }
+        }
+    }
     let unreduced_checks: Vec<LoopCheck> = match design.reduction {
         Some(_) => CHECK_SPEEDS.iter().map(|&w| check_loop(&model, &check_spec, args.check_modes, w, &design.synthesis.controller)).collect::<Result<_, _>>().map_err(at)?,
         None => Vec::new(),
@@ -218,6 +234,7 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
         "hinf_checks": hinf_checks.iter().map(check_json).collect::<Vec<_>>(),
         "hinf_unreduced_checks": unreduced_checks.iter().map(check_json).collect::<Vec<_>>(),
         "sampled_loop_spectral_radius": sampled.iter().map(|(w, h, p)| serde_json::json!({"speed_rad_s": w, "hinf": h, "pd": p})).collect::<Vec<_>>(),
+        "stability_onset": onsets,
         "pd_controller": args.pd_controller.display().to_string(),
         "pd_checks": pd_checks.iter().map(check_json).collect::<Vec<_>>(),
     });

@@ -108,3 +108,34 @@ pub fn sampled_spectral_radius(model: &RotorModel, spec: &AmbPlantSpec, modes: u
     let cl = balance_states(&closed_loop(&plant, &c2d_zoh(controller, ts)?)?);
     Ok(cl.poles()?.iter().map(|p| p.norm()).fold(0.0, f64::max))
 }
+
+/// Largest real part of the closed-loop poles (no norm computed), for speed scans.
+pub fn loop_abscissa(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: f64, controller: &StateSpace) -> Result<f64, String> {
+    let rotor = ReducedRotor::new(model, Reduction::Modes(modes))?;
+    let plant = amb_plant(&rotor, model, spec, speed)?;
+    let cl = balance_states(&closed_loop(&plant, controller)?);
+    Ok(cl.poles()?.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max))
+}
+
+/// The speed between `stable_speed` (stable loop) and `unstable_speed` (unstable loop) where
+/// stability is lost, by bisection to `tolerance` rad/s; it assumes one crossing between them.
+pub fn stability_onset(
+    model: &RotorModel,
+    spec: &AmbPlantSpec,
+    modes: usize,
+    controller: &StateSpace,
+    stable_speed: f64,
+    unstable_speed: f64,
+    tolerance: f64,
+) -> Result<f64, String> {
+    let (mut good, mut bad) = (stable_speed, unstable_speed);
+    while (bad - good).abs() > tolerance {
+        let mid = 0.5 * (good + bad);
+        if loop_abscissa(model, spec, modes, mid, controller)? < 0.0 {
+            good = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    Ok(0.5 * (good + bad))
+}

@@ -346,23 +346,6 @@ pub fn disturbance_to_sensors(closed: &StateSpace, sensors: usize) -> StateSpace
     StateSpace { a: closed.a.clone(), b: closed.b.clone(), c: sub(&closed.c, 0, ny, 0, closed.order()), d: sub(&closed.d, 0, ny, 0, closed.inputs()), sample_time: None }
 }
 
-/// Largest singular value of a system's frequency response on a grid, and where.
-pub fn peak_gain(sys: &StateSpace, frequencies: &[f64]) -> Result<(f64, f64), String> {
-    let mut best = (0.0, f64::NAN);
-    for &w in frequencies {
-        let g = sys.sigma_max_at(w)?;
-        if g > best.0 {
-            best = (g, w);
-        }
-    }
-    Ok(best)
-}
-
-/// `count` logarithmically spaced frequencies from `low` to `high` [rad/s].
-pub fn log_grid(low: f64, high: f64, count: usize) -> Vec<f64> {
-    (0..count).map(|k| low * (high / low).powf(k as f64 / (count - 1).max(1) as f64)).collect()
-}
-
 /// The same system in diagonally scaled state coordinates `x = T x~` (`T` powers of 2, so the
 /// scaling is exact), chosen by Osborne's iteration (as LAPACK's dgebal) so that each state's
 /// row and column of `A` have similar norms. Physical units make the rotor plant badly scaled
