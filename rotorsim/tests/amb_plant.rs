@@ -158,21 +158,25 @@ fn first_order_weight_has_the_template_gains() {
 }
 
 /// The augmented plant's channels are the plant seen through the weights: at one frequency,
-/// `y_meas / i = G_yi`, `y_meas / w_n = W_n`, `z_y / w_d = W_yi G_yd W_d`.
+/// `y_meas / i = G_yi`, `y_meas / w_n = W_n`, `z_y / w_d = W_yi G_yd W_d` (W_yi from the
+/// template's closed form).
 #[test]
 fn augmented_plant_channels_are_the_weighted_plant() {
     let model = rig();
     let rotor = ReducedRotor::new(&model, Reduction::Modes(8)).unwrap();
     let spec = rig_spec(true);
     let plant = amb_plant(&rotor, &model, &spec, 151.0).unwrap();
-    let weights = HinfWeights::preset("hard").unwrap();
+    let mut weights = HinfWeights::preset("hard").unwrap();
+    // A dynamic W_yi too, so both weight paths (static and first order) are exercised.
+    weights.displacement = Weight { gain: 1000.0, corner: 2.0 * std::f64::consts::PI * 600.0, ratio: 10.0 };
     let aug = augmented_plant(&plant, &weights).unwrap();
     let (na, ns) = (2, 3);
     let w = 250.0;
     let p = aug.sys.frequency_response(w).unwrap();
     let g = plant.sys.frequency_response(w).unwrap();
     let wd = weights.disturbance.gain;
-    let wy = weights.displacement.gain;
+    let template = |w8: &Weight, w: f64| c64::new(w8.gain, 0.0) * c64::new(1.0, w / w8.corner) / c64::new(1.0, w / (w8.corner * w8.ratio));
+    let wy = template(&weights.displacement, w);
     let scale = (0..2 * ns).flat_map(|r| (0..4 * na).map(move |c| (r, c))).map(|(r, c)| g[(r, c)].norm()).fold(0.0, f64::max);
     for r in 0..2 * ns {
         for c in 0..2 * na {
@@ -180,7 +184,7 @@ fn augmented_plant_channels_are_the_weighted_plant() {
             let y_i = p[(2 * ns + 2 * na + r, 2 * na + 2 * ns + c)];
             assert!((y_i - g[(r, 2 * na + c)]).norm() <= 1e-10 * scale);
             let z_d = p[(r, c)];
-            assert!((z_d - g[(r, c)] * (wy * wd)).norm() <= 1e-10 * scale * wy * wd);
+            assert!((z_d - g[(r, c)] * wy * wd).norm() <= 1e-10 * scale * wy.norm() * wd);
         }
         for c in 0..2 * ns {
             let y_n = p[(2 * ns + 2 * na + r, 2 * na + c)];
