@@ -1,8 +1,7 @@
 //! `rotorfmu design ...`: controller design commands on the library's synthesis.
 
-use rotorsim::amb::AmbParameters;
 use rotorsim::control::amb_design::{check_loop, design_amb_hinf, loop_abscissa, sampled_spectral_radius, stability_onset, AmbDesignOptions, LoopCheck};
-use rotorsim::control::amb_plant::{AmbPlantSpec, EffortSignal, HinfWeights, PlantActuator, PlantSensor};
+use rotorsim::control::amb_plant::{AmbPlantSpec, EffortSignal, HinfWeights};
 use rotorsim::control::{hinf_norm, hinf_synthesis, read_plant_json, HinfOptions, StateSpace};
 use rotorsim::controller::{Controller, ControllerConfig};
 use rotorsim::rotor::{RotorConfig, RotorModel};
@@ -121,19 +120,6 @@ fn toml_matrix(name: &str, m: &faer::Mat<f64>) -> String {
     out
 }
 
-/// The thesis rig's signals (SPEC 3): AMBs at amb_de (node 4) and amb_nde (node 12), sensors
-/// s5 and s11 (nodes 5, 11) at -45 deg as the bearing axes, as configs/rig-pd-controller.toml.
-pub fn rig_spec() -> AmbPlantSpec {
-    let amb = AmbParameters::thesis();
-    let angle = amb.axis_angle;
-    AmbPlantSpec {
-        actuators: ["amb_de", "amb_nde"].iter().map(|s| PlantActuator { station: s.to_string(), amb: amb.clone() }).collect(),
-        sensors: ["s5", "s11"].iter().map(|s| PlantSensor { station: s.to_string(), axis_angle: angle }).collect(),
-        low_pass: true,
-        modal_damping_ratio: 0.0,
-    }
-}
-
 /// The continuous law of a controller description file (PD or state space).
 pub fn controller_law(path: &Path) -> Result<(ControllerConfig, StateSpace), String> {
     let at = |e: String| format!("{}: {e}", path.display());
@@ -165,10 +151,8 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
     let at = |e: String| format!("{}: {e}", args.rotor.display());
     let text = std::fs::read_to_string(args.rotor).map_err(|e| at(e.to_string()))?;
     let model = RotorModel::assemble(&RotorConfig::from_toml(&text).map_err(at)?).map_err(at)?;
-    let mut spec = rig_spec();
-    spec.modal_damping_ratio = args.design_damping;
-    let mut check_spec = rig_spec();
-    check_spec.modal_damping_ratio = args.check_damping;
+    let spec = AmbPlantSpec::thesis_rig(args.design_damping);
+    let check_spec = AmbPlantSpec::thesis_rig(args.check_damping);
     let weights = args.weight_overrides.apply(HinfWeights::preset(&args.preset)?);
     let options = AmbDesignOptions { modes: args.modes, speed: args.speed, weights, order: args.order };
     let started = std::time::Instant::now();

@@ -8,7 +8,10 @@
 //! `$ROTORSIM_PYTHON` (default `python3`) imports control and slycot
 //! (`pip install -r requirements-test.txt`). Run: `cargo bench -p rotorsim --bench hinf`.
 
+use rotorsim::control::amb_design::{design_amb_hinf, AmbDesignOptions};
+use rotorsim::control::amb_plant::{AmbPlantSpec, HinfWeights};
 use rotorsim::control::random::random_lqr_problem;
+use rotorsim::rotor::{RotorConfig, RotorModel};
 use rotorsim::control::{hinf_synthesis, read_plant_json, solve_lqr_care, HinfOptions};
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -42,6 +45,14 @@ fn main() {
         println!("rotorsim: hinf_synthesis {name} (order {}): {t:.6} s, gamma {:.8}, {} gamma values", plant.sys.order(), design.gamma, design.iterations);
         ours.insert(name, t);
     }
+
+    // The rig design of docs/CONTROL.md: hard preset, 18 modes at 151 rad/s, augmented order 44,
+    // including the plant assembly and the modal reduction.
+    let rig = std::fs::read_to_string(root.join("configs/rig.toml")).unwrap();
+    let model = RotorModel::assemble(&RotorConfig::from_toml(&rig).unwrap()).unwrap();
+    let options = AmbDesignOptions { modes: 18, speed: 151.0, weights: HinfWeights::preset("hard").unwrap(), order: None };
+    let (t, design) = best_of(5, || design_amb_hinf(&model, &AmbPlantSpec::thesis_rig(0.002), &options).unwrap());
+    println!("rotorsim: rig hard design (augmented order {}): {t:.6} s, gamma {:.6}, {} gamma values", design.augmented_order, design.synthesis.gamma, design.synthesis.iterations);
 
     let python = std::env::var("ROTORSIM_PYTHON").unwrap_or_else(|_| "python3".into());
     let out = match Command::new(&python).arg(root.join("scripts/hinf_reference.py")).arg("--bench").output() {

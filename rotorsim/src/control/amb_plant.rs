@@ -51,6 +51,22 @@ pub struct AmbPlantSpec {
     pub modal_damping_ratio: f64,
 }
 
+impl AmbPlantSpec {
+    /// The thesis rig's signals (SPEC 3), as configs/rig-pd-controller.toml: the thesis bearing
+    /// at `amb_de` (node 4) and `amb_nde` (node 12) with its low-pass, sensors `s5`, `s11`
+    /// (nodes 5, 11) along the bearing axes (-45 deg).
+    pub fn thesis_rig(modal_damping_ratio: f64) -> Self {
+        let amb = AmbParameters::thesis();
+        let angle = amb.axis_angle;
+        AmbPlantSpec {
+            actuators: ["amb_de", "amb_nde"].iter().map(|s| PlantActuator { station: s.to_string(), amb: amb.clone() }).collect(),
+            sensors: ["s5", "s11"].iter().map(|s| PlantSensor { station: s.to_string(), axis_angle: angle }).collect(),
+            low_pass: true,
+            modal_damping_ratio,
+        }
+    }
+}
+
 /// The linear rotor-AMB plant; see the module documentation for the channel order.
 #[derive(Clone, Debug)]
 pub struct AmbPlant {
