@@ -300,20 +300,14 @@ mod tests {
 #[cfg(test)]
 mod golden {
     use super::AmbFmu;
-    use fmi2_export::instance::define;
+    use fmi2_export::instance::{assert_golden_model_descriptions, define};
     use std::path::Path;
 
     #[test]
     fn model_description_equals_the_golden_file() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let description = std::fs::read_to_string(root.join("configs/thesis-amb.toml")).unwrap();
-        let (definition, _) = define::<AmbFmu>(Some(&description)).unwrap();
+        assert_golden_model_descriptions::<AmbFmu>(&root, &[("configs/thesis-amb.toml", "modelDescription/amb.xml")]);
         let golden = std::fs::read_to_string(root.join("modelDescription/amb.xml")).unwrap();
-        if definition.xml != golden {
-            let fresh = root.join("target/amb.xml.new");
-            std::fs::write(&fresh, &definition.xml).unwrap();
-            panic!("modelDescription/amb.xml differs from the generated XML; see `diff modelDescription/amb.xml {}`", fresh.display());
-        }
         // The default binary with no resources has the same variables; only the digest of the
         // description (and so the GUID) differs.
         let (default, _) = define::<AmbFmu>(None).unwrap();

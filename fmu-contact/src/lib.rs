@@ -307,20 +307,14 @@ mod tests {
 #[cfg(test)]
 mod golden {
     use super::ContactFmu;
-    use fmi2_export::instance::define;
+    use fmi2_export::instance::{assert_golden_model_descriptions, define};
     use std::path::Path;
 
     #[test]
     fn model_description_equals_the_golden_file() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let description = std::fs::read_to_string(root.join("configs/contact-rig-nde.toml")).unwrap();
-        let (definition, _) = define::<ContactFmu>(Some(&description)).unwrap();
+        assert_golden_model_descriptions::<ContactFmu>(&root, &[("configs/contact-rig-nde.toml", "modelDescription/contact.xml")]);
         let golden = std::fs::read_to_string(root.join("modelDescription/contact.xml")).unwrap();
-        if definition.xml != golden {
-            let fresh = root.join("target/contact.xml.new");
-            std::fs::write(&fresh, &definition.xml).unwrap();
-            panic!("modelDescription/contact.xml differs from the generated XML; see `diff modelDescription/contact.xml {}`", fresh.display());
-        }
         // The default binary with no resources has the same variables; only the digest of the
         // description (and so the GUID) differs.
         let (default, _) = define::<ContactFmu>(None).unwrap();

@@ -173,7 +173,7 @@ fmi2_export::export_fmu!(crate::ControllerFmu);
 #[cfg(test)]
 mod golden {
     use super::ControllerFmu;
-    use fmi2_export::instance::define;
+    use fmi2_export::instance::assert_golden_model_descriptions;
     use std::path::Path;
 
     /// The reviewed golden modelDescription of the default controller FMUs; regenerate with
@@ -181,19 +181,11 @@ mod golden {
     #[test]
     fn model_descriptions_equal_the_golden_files() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        for (config, golden) in [
+        let pairs = [
             ("configs/rig-pd-controller.toml", "modelDescription/rig_pd.xml"),
             ("configs/rig-hinf-hard.toml", "modelDescription/rig_hinf_hard.xml"),
             ("configs/rig-hinf-soft.toml", "modelDescription/rig_hinf_soft.xml"),
-        ] {
-            let description = std::fs::read_to_string(root.join(config)).unwrap();
-            let (definition, _) = define::<ControllerFmu>(Some(&description)).unwrap();
-            let expected = std::fs::read_to_string(root.join(golden)).unwrap();
-            if definition.xml != expected {
-                let fresh = root.join("target").join(Path::new(golden).file_name().unwrap()).with_extension("xml.new");
-                std::fs::write(&fresh, &definition.xml).unwrap();
-                panic!("{golden} differs from the generated XML; see `diff {golden} {}`", fresh.display());
-            }
-        }
+        ];
+        assert_golden_model_descriptions::<ControllerFmu>(&root, &pairs);
     }
 }
