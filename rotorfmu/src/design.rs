@@ -291,3 +291,65 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
         }
     }
 }
+
+/// `design pd`: decentralised PD gains that make each magnetic bearing the equivalent bearing
+/// `k_MB`, `d_MB` (thesis 2.15-2.16 in this project's sign convention, SPEC 5): the current
+/// `i = -(k_p r + k_d r')` gives `F = k_i i + k_s r = -(k_i k_p - k_s) r - k_i k_d r'`, so
+/// `k_p = (k_MB + k_s) / k_i` and `k_d = d_MB / k_i`. Writes a controller description.
+pub fn pd(options: &std::collections::HashMap<String, String>, output: Option<&Path>) -> Result<(), String> {
+    let thesis = rotorsim::amb::AmbParameters::thesis();
+    let number = |name: &str, default: f64| -> Result<f64, String> {
+        match options.get(name) {
+            None => Ok(default),
+            Some(text) => text
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && *v > 0.0)
+                .ok_or_else(|| format!("design pd: {name} {text}: expected a finite number > 0")),
+        }
+    };
+    let (k_mb, d_mb, tau) = (number("--k-mb", 1.0e6)?, number("--d-mb", 3500.0)?, number("--tau", 8.0e-5)?);
+    let (k_i, k_s) = (number("--k-i", thesis.k_i())?, number("--k-s", thesis.k_s())?);
+    let rate = number("--sample-rate", 8192.0)?;
+    let pairs_text = options.get("--pairs").map(String::as_str).unwrap_or("amb_de:s5,amb_nde:s11");
+    let mut pairs = Vec::new();
+    for pair in pairs_text.split(',') {
+        match pair.split_once(':') {
+            Some((a, s)) if !a.is_empty() && !s.is_empty() => pairs.push((a.trim(), s.trim())),
+            _ => return Err(format!("design pd: --pairs {pairs_text}: expected actuator:sensor[,actuator:sensor...], not '{pair}'")),
+        }
+    }
+    let (k_p, k_d) = ((k_mb + k_s) / k_i, d_mb / k_i);
+    let mut text = format!(
+        "# Decentralised PD written by `rotorfmu design pd`: each bearing k_MB = {k_mb:e} N/m, d_MB = {d_mb:e} N s/m\n\
+         # with k_i = {k_i} N/A, k_s = {k_s} N/m: k_p = (k_MB + k_s) / k_i, k_d = d_MB / k_i (docs/CONTROLLER.md).\n\
+         fmu = \"controller\"\nmodel_name = \"PD: k_MB = {k_mb:e} N/m, d_MB = {d_mb:e} N s/m per bearing, {rate} Hz\"\n\n[model]\nsample_rate = {rate:?}\n"
+    );
+    let mut sensors: Vec<&str> = Vec::new();
+    for (_, s) in &pairs {
+        if !sensors.contains(s) {
+            sensors.push(s);
+        }
+    }
+    for s in &sensors {
+        text += &format!("\n[[model.sensors]]\nname = \"{s}\"\naxis_angle = {:?}\n", thesis.axis_angle);
+    }
+    for (a, _) in &pairs {
+        text += &format!("\n[[model.actuators]]\nname = \"{a}\"\n");
+    }
+    for (a, s) in &pairs {
+        text += &format!("\n[[model.pd]]\nactuator = \"{a}\"\nsensor = \"{s}\"\nk_p = {k_p:?}\nk_d = {k_d:?}\ntau = {tau:?}\n");
+    }
+    // Refuse what the controller FMU would refuse (names, duplicates), before writing anything.
+    let table: toml::Table = toml::from_str(&text).map_err(|e| format!("design pd: {e}"))?;
+    let config: ControllerConfig = table["model"].clone().try_into().map_err(|e: toml::de::Error| format!("design pd: {e}"))?;
+    rotorsim::controller::Controller::new(&config).map_err(|e| format!("design pd: {e}"))?;
+    eprintln!("k_p = {k_p:.6} A/m, k_d = {k_d:.6} A s/m for k_MB = {k_mb:e} N/m, d_MB = {d_mb:e} N s/m");
+    match output {
+        Some(path) => std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display())),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}

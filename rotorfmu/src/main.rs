@@ -39,6 +39,12 @@ usage:
            [--csv FILE] [--plot FILE.svg|FILE.png]
       Receptance from a z force at one station to the z and y displacement at another
       (complex, per frequency in Hz), columns freq_hz,re_zz,im_zz,re_yz,im_yz,abs_zz,phase_zz_deg.
+  rotorfmu design pd [--k-mb K] [--d-mb D] [--tau T] [--pairs amb_de:s5,amb_nde:s11]
+           [--sample-rate HZ] [--k-i KI] [--k-s KS] [-o <controller.toml>]
+      Decentralised PD gains for a target bearing stiffness K [N/m] and damping D [N s/m]
+      (2.15)-(2.16): k_p = (K + k_s) / k_i, k_d = D / k_i, with the thesis bearing's k_i, k_s
+      unless given. Defaults: the rig (1 MN/m, 3500 N s/m, tau 80 us, 8192 Hz). Writes a
+      controller description for the controller FMU.
   rotorfmu design hinf <plant.json> [-o <report.json>]
       H-infinity synthesis (two Riccati equations, gamma iteration) on a generic augmented plant:
       JSON with A, B, C, D (arrays of rows) and the channel sizes nw, nu, nz, ny. Reports gamma,
@@ -121,7 +127,7 @@ struct Args {
 const VALUE_OPTIONS: &[&str] = &[
     "--speeds", "--csv", "--modes", "--plot", "--speed", "--from", "--to", "--freqs", "--rotor", "--preset", "--order", "--sample-rate",
     "--check-modes", "--pd", "--report", "--wy-corner", "--wy-ratio", "--wa-corner", "--wa-ratio", "--effort", "--damping",
-    "--check-damping",
+    "--check-damping", "--k-mb", "--d-mb", "--tau", "--pairs", "--k-i", "--k-s",
 ];
 const FLAGS: &[&str] = &["--shapes"];
 
@@ -132,7 +138,7 @@ fn parse_args() -> Result<Args, String> {
         return Err(USAGE.into());
     }
     if command == "design" {
-        let kind = args.next().ok_or_else(|| format!("design: which design? (hinf)\n{USAGE}"))?;
+        let kind = args.next().ok_or_else(|| format!("design: which design? (pd, hinf)\n{USAGE}"))?;
         command = format!("design {kind}");
     }
     let mut file = None;
@@ -160,6 +166,8 @@ fn parse_args() -> Result<Args, String> {
         (Some(_), Some(_)) if command == "design hinf" => return Err(format!("design hinf: give a plant JSON or --rotor, not both\n{USAGE}")),
         (Some(f), _) => f,
         (None, Some(r)) if command == "design hinf" => PathBuf::from(r),
+        // `design pd` reads no file.
+        (None, _) if command == "design pd" => PathBuf::new(),
         _ => return Err(format!("missing the file argument\n{USAGE}")),
     };
     Ok(Args { command, file, output, binary, options })
@@ -284,6 +292,7 @@ fn run() -> Result<(), String> {
         "frf" => return rotor_commands::frf(&args.file, &args.options),
         "design hinf" if args.options.contains_key("--rotor") => return design_hinf_rig(&args),
         "design hinf" => return design::hinf(&args.file, args.output.as_deref()),
+        "design pd" => return design::pd(&args.options, args.output.as_deref()),
         "describe" | "export" => {}
         other => return Err(format!("unknown command '{other}'\n{USAGE}")),
     }

@@ -145,3 +145,25 @@ fn plots_are_written_as_svg_or_png() {
     assert!(!bad.exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `design pd` with its defaults gives the gains of configs/rig-pd-controller.toml (whose header
+/// derives them by hand for k_MB = 1 MN/m, d_MB = 3500 N s/m), and refuses bad values.
+#[test]
+fn design_pd_reproduces_the_rig_pd_gains() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let out = std::env::temp_dir().join(format!("rotorfmu-pd-{}.toml", std::process::id()));
+    let run = rotorfmu(&["design", "pd", "-o", out.to_str().unwrap()]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let gains = |text: &str| -> Vec<f64> {
+        text.lines().filter(|l| l.starts_with("k_p =") || l.starts_with("k_d =")).map(|l| l.split('=').nth(1).unwrap().split('#').next().unwrap().trim().parse().unwrap()).collect()
+    };
+    let designed = gains(&std::fs::read_to_string(&out).unwrap());
+    let committed = gains(&std::fs::read_to_string(root.join("configs/rig-pd-controller.toml")).unwrap());
+    assert_eq!(designed.len(), 4);
+    for (d, c) in designed.iter().zip(&committed) {
+        assert!((d / c - 1.0).abs() < 1e-6, "designed {d}, committed {c}");
+    }
+    std::fs::remove_file(&out).unwrap();
+    let bad = rotorfmu(&["design", "pd", "--d-mb", "nan"]);
+    assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("--d-mb nan"));
+}
