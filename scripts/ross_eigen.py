@@ -116,6 +116,9 @@ def build_rotor(rs, cfg, theory_override=None):
         sys.exit(f"ross_eigen: unknown theory {theory!r} (want one of {', '.join(THEORIES)})")
     shear, rotary, gyro = THEORIES[theory]
     kappa_override = model.get("shear_factor")
+    if model.get("eta_v", 0.0) or model.get("eta_h", 0.0):
+        # ROSS's shaft element has no internal (rotating) damping.
+        sys.exit("ross_eigen: eta_v / eta_h (internal damping) cannot be represented in ROSS; set them to 0")
 
     materials = {}
     for m in model.get("materials", []):

@@ -40,8 +40,12 @@ def ross(config, speeds, modes):
 
 def rig_on_collocated_bearings(tmp_path):
     """The thesis rig rotor (configs/rig.toml) on collocated bearings k = 1 MN/m, d = 3500 Ns/m
-    at the magnets: ROSS cannot represent the non-collocated PD bearing of rig-pd.toml."""
+    at the magnets, without internal damping: ROSS cannot represent the non-collocated PD bearing
+    of rig-pd.toml or the internal damping."""
+    # Without the rig's internal damping eta_v, which ROSS's shaft element does not have.
     text = (ROOT / "configs" / "rig.toml").read_text().replace("[model.reduction]\nmodes = 20", "")
+    assert "\neta_v = 4.0e-06 " in text
+    text = text.replace("\neta_v = 4.0e-06 ", "\neta_v = 0.0 ")
     for node in (4, 12):
         text += f"\n[[model.bearings]]\nnode = {node}\nk = 1.0e6\nd = 3500.0\n"
     path = tmp_path / "rig-collocated.toml"

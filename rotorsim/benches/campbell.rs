@@ -53,7 +53,8 @@ fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let read = |name: &str| std::fs::read_to_string(root.join("configs").join(name)).unwrap();
     // The rig rotor on collocated bearings, as tests/test_rotor_ross.py builds it.
-    let mut collocated = read("rig.toml").replace("[model.reduction]\nmodes = 20", "");
+    // Without the rig's internal damping, which ROSS does not model.
+    let mut collocated = read("rig.toml").replace("[model.reduction]\nmodes = 20", "").replace("\neta_v = 4.0e-06 ", "\neta_v = 0.0 ");
     for node in [4, 12] {
         collocated.push_str(&format!("\n[[model.bearings]]\nnode = {node}\nk = 1.0e6\nd = 3500.0\n"));
     }
