@@ -13,7 +13,6 @@ use fmu_loader::FmuInstance;
 use rotorsim::amb::{Amb, AmbParameters};
 use std::hint::black_box;
 use std::path::PathBuf;
-use std::time::Instant;
 
 const STEPS: usize = 1_000_000;
 const RUNS: usize = 7;
@@ -25,14 +24,8 @@ fn input(n: usize) -> [f64; 4] {
     [x - 0.5, 0.5 - x, 1e-4 * x, -1e-4 * x]
 }
 
-fn best_ns_per_step(mut f: impl FnMut()) -> f64 {
-    (0..RUNS)
-        .map(|_| {
-            let start = Instant::now();
-            f();
-            start.elapsed().as_nanos() as f64 / STEPS as f64
-        })
-        .fold(f64::INFINITY, f64::min)
+fn best_ns_per_step(f: impl FnMut()) -> f64 {
+    fmu_loader::best_ns_per_call(RUNS, STEPS, f)
 }
 
 fn main() {

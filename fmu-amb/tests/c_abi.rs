@@ -33,15 +33,6 @@ fn run(inst: &Instance, from: usize, steps: usize) -> Vec<[f64; 2]> {
     out
 }
 
-#[test]
-fn exports_all_34_functions_and_reports_version() {
-    let fmu = Fmu::load();
-    unsafe {
-        assert_eq!(CStr::from_ptr((fmu.api.fmi2GetVersion)()).to_str().unwrap(), "2.0");
-        assert_eq!(CStr::from_ptr((fmu.api.fmi2GetTypesPlatform)()).to_str().unwrap(), "default");
-    }
-}
-
 /// The FMU's outputs equal the library's own result for the same inputs (the binary is an
 /// optimised LTO build, the reference a test build; IEEE arithmetic gives the same bits).
 #[test]

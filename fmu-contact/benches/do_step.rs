@@ -15,7 +15,6 @@ use fmu_loader::FmuInstance;
 use rotorsim::contact::{Contact, ContactParameters};
 use std::hint::black_box;
 use std::path::PathBuf;
-use std::time::Instant;
 
 const STEPS: usize = 1_000_000;
 const RUNS: usize = 7;
@@ -27,14 +26,8 @@ fn input(n: usize) -> [f64; 5] {
     [0.826e-3 + 20e-6 * x, 1e-5 * x, 0.01 * x, -0.01 * x, 150.0 * x]
 }
 
-fn best_ns_per_step(mut f: impl FnMut()) -> f64 {
-    (0..RUNS)
-        .map(|_| {
-            let start = Instant::now();
-            f();
-            start.elapsed().as_nanos() as f64 / STEPS as f64
-        })
-        .fold(f64::INFINITY, f64::min)
+fn best_ns_per_step(f: impl FnMut()) -> f64 {
+    fmu_loader::best_ns_per_call(RUNS, STEPS, f)
 }
 
 fn main() {

@@ -38,15 +38,6 @@ fn inputs(n: usize) -> [f64; 5] {
     [radius * angle.cos(), radius * angle.sin(), -whirl * angle.sin(), whirl * angle.cos(), 200.0 * (30.0 * t).cos()]
 }
 
-#[test]
-fn exports_all_34_functions_and_reports_version() {
-    let fmu = Fmu::load();
-    unsafe {
-        assert_eq!(CStr::from_ptr((fmu.api.fmi2GetVersion)()).to_str().unwrap(), "2.0");
-        assert_eq!(CStr::from_ptr((fmu.api.fmi2GetTypesPlatform)()).to_str().unwrap(), "default");
-    }
-}
-
 /// The FMU's outputs equal the library's own result for the same inputs, bit for bit (the
 /// binary is an optimised LTO build, the reference a test build; IEEE arithmetic gives the same
 /// bits), after each step and, through the direct feedthrough, right after the inputs are set.

@@ -257,3 +257,14 @@ impl Drop for Instance<'_> {
     }
 }
 
+
+/// Loading checks every one of the 34 fmi2 symbols (Api::load); the version strings are FMI 2.0's.
+#[test]
+fn exports_all_34_functions_and_reports_version() {
+    let fmu = Fmu::load();
+    unsafe {
+        assert_eq!(CStr::from_ptr((fmu.api.fmi2GetVersion)()).to_str().unwrap(), "2.0");
+        assert_eq!(CStr::from_ptr((fmu.api.fmi2GetTypesPlatform)()).to_str().unwrap(), "default");
+    }
+}
+

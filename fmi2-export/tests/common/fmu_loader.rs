@@ -123,3 +123,15 @@ impl Drop for FmuInstance {
         unsafe { (self.free)(self.c) }
     }
 }
+
+/// Best of `runs` timings of `f`, in nanoseconds per each of the `calls` calls `f` makes (for
+/// benches: the minimum is the least disturbed run on a noisy machine).
+pub fn best_ns_per_call(runs: usize, calls: usize, mut f: impl FnMut()) -> f64 {
+    (0..runs)
+        .map(|_| {
+            let start = std::time::Instant::now();
+            f();
+            start.elapsed().as_nanos() as f64 / calls as f64
+        })
+        .fold(f64::INFINITY, f64::min)
+}
