@@ -31,7 +31,7 @@
 
 use fmi2_export::{BooleanVar, Decl, Model, ModelInfo, RealVar, StepError, TableBuilder, Values, VariableTable};
 use rotorsim::contact::Contact;
-use rotorsim::rotor::contact_stepper::{ContactRotorStepper, StepInputs};
+use rotorsim::rotor::contact_stepper::{ContactRotorStepper, EventTrack, StepInputs};
 use rotorsim::rotor::config::{Role, RotorConfig};
 use rotorsim::rotor::reduced::{ReducedRotor, Reduction, RotorStepper};
 use rotorsim::rotor::model::BASE_MOTION;
@@ -329,6 +329,7 @@ impl Model for RotorFmu {
         self.previous_step = f64::NAN;
         self.stepper.contact_work = 0.0;
         self.stepper.impulse.iter_mut().for_each(|i| *i = [0.0; 2]);
+        self.stepper.reset_tracks();
         self.stepper.update_forces(v[self.omega], self.housing(v))?;
         self.write_outputs(v);
         Ok(())
@@ -380,8 +381,9 @@ impl Model for RotorFmu {
 
     fn state_len(&self) -> usize {
         // Modal state, angle, previous speed and step; with contacts also the contact work and
-        // impulses (bookkeeping only).
-        let bookkeeping = if self.contacts.is_empty() { 0 } else { 1 + 2 * self.contacts.len() };
+        // impulses (bookkeeping only) and what the event location keeps of the last kicks (so a
+        // restored run continues exactly as the original).
+        let bookkeeping = if self.contacts.is_empty() { 0 } else { 1 + (2 + EventTrack::LEN) * self.contacts.len() };
         self.stepper.linear.state().len() + 3 + bookkeeping
     }
 
@@ -393,8 +395,12 @@ impl Model for RotorFmu {
         out[n + 2] = self.previous_step;
         if !self.contacts.is_empty() {
             out[n + 3] = self.stepper.contact_work;
+            let count = self.contacts.len();
             for (slot, impulse) in out[n + 4..].chunks_exact_mut(2).zip(&self.stepper.impulse) {
                 slot.copy_from_slice(impulse);
+            }
+            for (slot, track) in out[n + 4 + 2 * count..].chunks_exact_mut(EventTrack::LEN).zip(&self.stepper.tracks) {
+                track.save(slot);
             }
         }
     }
@@ -409,6 +415,12 @@ impl Model for RotorFmu {
         if !(previous_omega.is_nan() && previous_step.is_nan() || previous_omega.is_finite() && previous_step > 0.0 && previous_step.is_finite()) {
             return Err(format!("inconsistent previous step in the rotor state: Omega = {previous_omega}, h = {previous_step}"));
         }
+        let tracks_at = n + 4 + 2 * self.contacts.len();
+        if !self.contacts.is_empty() {
+            if let Some(Err(e)) = state[tracks_at..].chunks_exact(EventTrack::LEN).map(EventTrack::restore).find(|t| t.is_err()) {
+                return Err(e);
+            }
+        }
         self.stepper.linear.set_state(&state[..n]);
         self.stepper.linear.angle = state[n];
         // The stepper tells a ramp from a fixed speed by the previous speed: restore it too, so
@@ -418,6 +430,9 @@ impl Model for RotorFmu {
         self.previous_step = state[n + 2];
         if !self.contacts.is_empty() {
             self.stepper.contact_work = state[n + 3];
+            for (track, slot) in self.stepper.tracks.iter_mut().zip(state[tracks_at..].chunks_exact(EventTrack::LEN)) {
+                *track = EventTrack::restore(slot)?;
+            }
             for (impulse, slot) in self.stepper.impulse.iter_mut().zip(state[n + 4..].chunks_exact(2)) {
                 impulse.copy_from_slice(slot);
             }

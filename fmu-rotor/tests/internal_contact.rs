@@ -115,8 +115,9 @@ fn internal_contact_gives_the_same_trajectory_for_communication_steps_from_1e_5_
     for h in [1e-4, 1e-3, 1e-2] {
         let d = largest_difference(&internal(h, every, samples), &reference);
         println!("h = {h:e}: largest orbit difference to h = 1e-5 over 0.2 s: {d:.3e} m ({:.2e} of s_c)", d / CLEARANCE);
-        // The library test measures this splitting error (2.8e-3 s_c, second order).
-        assert!(d < 1e-2 * CLEARANCE, "{d}");
+        // The library test measures this splitting error (1.9e-4 s_c, second order); here
+        // measured 1.1e-4 s_c.
+        assert!(d < 1e-3 * CLEARANCE, "{d}");
     }
 }
 
@@ -192,8 +193,8 @@ fn a_step_beyond_the_contact_law_is_discarded_and_keeps_the_state() {
 /// s5 -> amb_de, s11 -> amb_nde, thesis 2.43): a 3 kN push at the NDE magnet (static deflection
 /// beyond the 0.825 mm clearance) drives node 15 into its ring, not spinning. The motion stays in
 /// the z plane, so whenever in contact the force is purely radial along -z (no slip, no friction).
-/// Measured: node 15 keeps chattering on the ring (in contact at ~45 % of the points even after
-/// 2 s): the hysteretic law hardly damps slow impacts (restitution -> 1 as the impact speed -> 0)
+/// Measured: node 15 keeps chattering on the ring (in contact at 3454 of the 4096 points, 0.5 s):
+/// the hysteretic law hardly damps slow impacts (restitution -> 1 as the impact speed -> 0)
 /// and the free rig's bending modes have no damping of their own.
 #[test]
 fn the_rig_fmu_pushed_into_its_nde_bearing_gets_a_radial_contact_force() {
@@ -227,7 +228,8 @@ fn the_rig_fmu_pushed_into_its_nde_bearing_gets_a_radial_contact_force() {
 
 /// fmi2GetFMUstate in bouncing contact, 200 steps on, fmi2SetFMUstate back and the same 200 steps
 /// again: the continuation is bit-identical (contact outputs included), since the contact
-/// stepper's only state is the rotor's plus its bookkeeping.
+/// stepper's only state is the rotor's plus its bookkeeping and what its event location keeps of
+/// the last kicks (all serialised).
 #[test]
 fn the_fmu_state_round_trip_in_contact_repeats_the_run_exactly() {
     let fmu = rotor("disk-contact.toml");

@@ -119,8 +119,9 @@ fn a_radial_impact_rebounds_with_the_restitution_of_the_contact_law() {
             // Impulse balance of a free mass: int F dt = m (v1 - v0) = -m v0 (1 + e).
             assert!((impulse + M * v0 * (1.0 + e)).abs() <= 1e-9 * M * v0, "{impulse}");
             if phase <= 0.05 {
-                // Reproduce the law's restitution to 1e-3 of its loss 1 - e (measured <= 1.5e-5).
-                assert!((e - expected).abs() < 1e-3 * (1.0 - expected), "{e} vs {expected}");
+                // Reproduce the law's restitution to 1e-4 of its loss 1 - e (measured <= 5.4e-7,
+                // 1.4e-5 of the loss; 1.5e-5 before onset and release were root-located).
+                assert!((e - expected).abs() < 1e-4 * (1.0 - expected), "{e} vs {expected}");
             }
         }
     }
@@ -204,7 +205,7 @@ fn sampled_orbit(text: &str, omega: f64, eps: f64, h: f64, every: f64, samples: 
 fn the_trajectory_does_not_depend_on_the_communication_step() {
     let text = disk_contact();
     let mut worst_by_phase = Vec::new();
-    for phase in [0.05, 0.025] {
+    for phase in [0.05, 0.025, 0.0125] {
         let (reference, _) = sampled_orbit(&text, 180.0, 0.4e-3, 1e-5, 1e-2, 30, phase);
         let mut worst_here = 0.0f64;
         for h in [1e-4, 1e-3, 1e-2] {
@@ -215,11 +216,13 @@ fn the_trajectory_does_not_depend_on_the_communication_step() {
         }
         worst_by_phase.push(worst_here);
     }
-    println!("refinement ratio {:.2}", worst_by_phase[0] / worst_by_phase[1]);
-    // Default phase: within 1 % of the clearance (measured 2.8e-3); second order: at least 3
-    // (4 for an exact second-order error, blurred by the factor-2 spread of the ladder).
-    assert!(worst_by_phase[0] < 1e-2 * CLEARANCE, "{worst_by_phase:?}");
-    assert!(worst_by_phase[0] / worst_by_phase[1] > 3.0, "{worst_by_phase:?}");
+    println!("refinement ratio over two halvings {:.2}", worst_by_phase[0] / worst_by_phase[2]);
+    // Default phase: within 1e-3 of the clearance (measured 1.9e-4, 2.8e-3 before onset and
+    // release were located by root finding); second order: over two halvings of the sub-step
+    // at least 9 (16 for an exact second-order error, 4 for first order; blurred by the
+    // factor-2 spread of the ladder; measured 20).
+    assert!(worst_by_phase[0] < 1e-3 * CLEARANCE, "{worst_by_phase:?}");
+    assert!(worst_by_phase[0] / worst_by_phase[2] > 9.0, "{worst_by_phase:?}");
 }
 
 /// The disk system without damping (`D = 0`) and without unbalance: the linear flow conserves
@@ -387,8 +390,11 @@ fn a_contact_between_two_communication_points_is_found() {
         }
         (samples, s.impulse[0][0])
     };
-    // The onset is located to one sub-step, so the impulse of this grazing contact (10 um deep)
-    // converges at first order in the sub-step; measured 3.6e-3, 1.2e-3, 4.6e-4 relative.
+    // Onset and release are located by root finding and the force integrated by its power law
+    // there, so the impulse of this grazing contact (10 um deep) converges at second order in
+    // the sub-step: measured 1.4e-4, 4.3e-5, 5.1e-6 relative (3.6e-3, 1.2e-3, 4.6e-4 at first
+    // order when they were located to one sub-step only). Bound: 1e-3 at the default, and over
+    // two halvings more than the factor 9 no first-order method reaches (4 expected there).
     let mut differences = Vec::new();
     for phase in [0.05, 0.025, 0.0125] {
         let (_, c) = run(0.02, phase);
@@ -396,7 +402,7 @@ fn a_contact_between_two_communication_points_is_found() {
         println!("phase {phase}: impulse h = 20 ms {c:.7} N s vs h = 1e-5 s {f:.7} N s: {:.2e}", c / f - 1.0);
         differences.push((c / f - 1.0).abs());
     }
-    assert!(differences[0] < 1e-2 && differences[2] < differences[0] / 4.0, "{differences:?}");
+    assert!(differences[0] < 1e-3 && differences[2] < differences[0] / 9.0, "{differences:?}");
     let (coarse, coarse_impulse) = run(0.02, 0.05);
     let (fine, fine_impulse) = run(1e-5, 0.05);
     println!("z, vz at 20, 40 ms: {coarse:?} vs {fine:?}");

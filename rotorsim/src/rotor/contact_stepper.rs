@@ -34,17 +34,34 @@
 //!   chunk is one exact flow; the station orbit is interpolated by cubic Hermite through the
 //!   positions and velocities at both ends (error ~ `(omega tau)^4 / 384` of the amplitude,
 //!   3e-3 at `omega tau = 1`), sampled at a quarter, half and three quarters; a chunk whose end
-//!   or samples come within [`GAP_MARGIN`] of the clearance is redone in contact mode. This finds
-//!   an orbit that crosses the clearance and comes back within one step.
+//!   or samples come within [`GAP_MARGIN`] of the clearance, or that follows a contact not yet
+//!   released, is redone in contact mode. This finds an orbit that crosses the clearance and
+//!   comes back within one step.
 //! - In contact mode the chunk is sub-stepped at `dt = tau / 2^k`, `k` the smallest with
 //!   `dt omega_ref <= phase / 2` (`omega_ref` from the stiffness at 1 % of the clearance,
-//!   `phase` = [`DEFAULT_PHASE_PER_SUB_STEP`]). Before the gap closes the kick is zero and the
-//!   flow exact, so onset (and release) are located to within one sub-step `dt` by bisection-free
-//!   root bracketing on the gap at the sub-step midpoints. If at a kick `dt sqrt(k(u) (1 +
-//!   alpha_c u') / m_eff)` exceeds `phase` (a deeper impact than the reference), or the kick's
-//!   fixed point does not converge, the chunk restarts from its first state with `dt / 2`, down
-//!   to [`MAX_REFINEMENTS`] halvings; beyond that, or for a penetration beyond the law's range or
-//!   a non-finite state, the step fails and the state is the one before the step.
+//!   `phase` = [`DEFAULT_PHASE_PER_SUB_STEP`]). If at a kick `dt sqrt(k(u) (1 + alpha_c u') /
+//!   m_eff)` exceeds `phase` (a deeper impact than the reference), or the kick's fixed point does
+//!   not converge, the chunk restarts from its first state with `dt / 2`, down to
+//!   [`MAX_REFINEMENTS`] halvings; beyond that, or for a penetration beyond the law's range or a
+//!   non-finite state, the step fails and the state is the one before the step.
+//! - Onset and release are located by root finding on the gap. Between two kicks the flow is
+//!   free, so the station orbit between the last kick (its motion just after the kick, kept in
+//!   an [`EventTrack`]) and the current midpoint is the cubic Hermite curve through both; the gap
+//!   changes sign on it at onset or release, and bisection on that curve gives the instant `t*`.
+//!   The midpoint rule would charge a whole cell `F(t_k) dt` (or nothing) across the kink of the
+//!   force there, an impulse error of order `F' dt^2` per event, first order overall. Instead the
+//!   force near the event is modelled as `F(t_k) ((t - t*) / sigma)^p`, `sigma = t_k - t*`,
+//!   `p = u F'(u) / F(u)` the local exponent of the elastic law (1 linear, `n_c`
+//!   Hunt-Crossley, `(L-1)/(L-2)` ~ 1.03 Keogh-Cole), and integrated exactly over the contact part
+//!   of the cells: the onset kick carries the impulse from `t*` to the end of its cell, and at the
+//!   first kick after a release the impulse already charged to the last contact cell is
+//!   corrected to the integral up to `t*`. The correction is applied at that kick (up to one
+//!   sub-step late: a position error of order `F dt^2 / m`, the velocity right). This needs a
+//!   force continuous at onset and release, so it is used without viscous contact damping
+//!   (`d_c = 0`, all the configurations); with `d_c > 0` the force jumps at onset and the
+//!   midpoint rule is kept.
+//! - Every kick's impulse `I` changes the kinetic energy by exactly `I . (v + dV / 2)`, which is
+//!   what is recorded as work, so the energy books close for the event impulses too.
 
 use super::reduced::RotorStepper;
 use crate::contact::{Contact, ContactForce, RadialLaw};
@@ -60,6 +77,98 @@ pub const MAX_REFINEMENTS: u32 = 8;
 pub const GAP_MARGIN: f64 = 0.01;
 /// Fixed-point iterations of one implicit kick.
 const KICK_ITERATIONS: usize = 60;
+/// Bisection steps locating an event on the Hermite orbit (to `2^-60` of the interval).
+const EVENT_BISECTIONS: usize = 60;
+/// An event closer than this fraction of a sub-step to the kick is charged by the midpoint rule
+/// (the power-law model divides by that distance; the force there is near zero anyway).
+const EVENT_MIN_FRACTION: f64 = 1e-9;
+
+/// What the event location of one contact remembers of its last kick (module documentation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EventTrack {
+    /// Time since the last kick (or the end of the last free chunk) [s]; NaN: none yet.
+    pub age: f64,
+    /// Station motion relative to the housing `[rz, ry, vz, vy]` just after that kick.
+    pub motion: [f64; 4],
+    /// The station was in contact at that kick.
+    pub in_contact: bool,
+    /// Force on the rotor at that kick and the duration it was charged for [N], [s].
+    pub force: [f64; 2],
+    pub weight: f64,
+    /// Sub-step of that kick [s].
+    pub cell: f64,
+    /// Local exponent `p` of the elastic law at that kick.
+    pub exponent: f64,
+    /// Time from the located onset to that kick, if it was the onset kick [s]; else NaN.
+    pub onset_lead: f64,
+}
+
+impl EventTrack {
+    /// Values per track in a serialised state.
+    pub const LEN: usize = 12;
+    const NONE: EventTrack = EventTrack { age: f64::NAN, motion: [0.0; 4], in_contact: false, force: [0.0; 2], weight: 0.0, cell: 0.0, exponent: 1.0, onset_lead: f64::NAN };
+
+    fn free(motion: [f64; 4]) -> Self {
+        EventTrack { age: 0.0, motion, ..Self::NONE }
+    }
+
+    pub fn save(&self, out: &mut [f64]) {
+        let m = self.motion;
+        out[..Self::LEN].copy_from_slice(&[
+            self.age, m[0], m[1], m[2], m[3], f64::from(u8::from(self.in_contact)), self.force[0], self.force[1], self.weight, self.cell, self.exponent, self.onset_lead,
+        ]);
+    }
+
+    /// From [`Self::save`]'s layout; refuses values no step could have left.
+    pub fn restore(s: &[f64]) -> Result<Self, String> {
+        if s.len() < Self::LEN {
+            return Err("truncated contact event data in the rotor state".into());
+        }
+        let finite = s[1..11].iter().all(|x| x.is_finite());
+        if !finite || !(s[11].is_nan() || s[11] >= 0.0) || !(s[0].is_nan() || s[0] >= 0.0) || !(s[5] == 0.0 || s[5] == 1.0) || s[8] < 0.0 || s[9] < 0.0 || s[10] <= 0.0 {
+            return Err("inconsistent contact event data in the rotor state".into());
+        }
+        Ok(EventTrack {
+            age: s[0],
+            motion: [s[1], s[2], s[3], s[4]],
+            in_contact: s[5] == 1.0,
+            force: [s[6], s[7]],
+            weight: s[8],
+            cell: s[9],
+            exponent: s[10],
+            onset_lead: s[11],
+        })
+    }
+}
+
+/// The fraction `s` in (0, 1) where the gap on the cubic Hermite orbit from `a` (at 0) to `b`
+/// (at `duration`) changes sign, `gap(a)` and `gap(b)` of opposite signs (bisection).
+fn event_fraction(a: [f64; 4], b: [f64; 4], duration: f64, centre: [f64; 2], clearance: f64) -> f64 {
+    let gap = |s: f64| {
+        let (s2, s3) = (s * s, s * s * s);
+        let (h00, h10, h01, h11) = (2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, -2.0 * s3 + 3.0 * s2, s3 - s2);
+        let z = h00 * a[0] + h10 * duration * a[2] + h01 * b[0] + h11 * duration * b[2];
+        let y = h00 * a[1] + h10 * duration * a[3] + h01 * b[1] + h11 * duration * b[3];
+        (z - centre[0]).hypot(y - centre[1]) - clearance
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    let outside_at_lo = gap(0.0) > 0.0;
+    for _ in 0..EVENT_BISECTIONS {
+        let mid = 0.5 * (lo + hi);
+        if (gap(mid) > 0.0) == outside_at_lo {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// `int_0^{sigma + extra} ((t / sigma)^p) dt`: the duration a force `F (t / sigma)^p`, equal to
+/// `F` at `t = sigma` after the event, must be charged for to give its impulse up to `sigma + extra`.
+fn power_law_weight(sigma: f64, extra: f64, exponent: f64) -> f64 {
+    sigma / (exponent + 1.0) * ((sigma + extra) / sigma).powf(exponent + 1.0)
+}
 
 /// One auxiliary bearing at a station of the reduced rotor.
 #[derive(Clone, Debug)]
@@ -122,6 +231,16 @@ pub struct ContactRotorStepper {
     kick_velocity: Vec<[f64; 2]>,
     kick_motion: Vec<[f64; 4]>,
     active: Vec<bool>,
+    /// Event location per contact (module documentation), and its copies at the step and
+    /// chunk starts for restarts.
+    pub tracks: Vec<EventTrack>,
+    tracks_step_start: Vec<EventTrack>,
+    tracks_chunk_start: Vec<EventTrack>,
+    /// Duration each contact's force is charged for in the current kick, and the fixed release
+    /// corrections [N s].
+    kick_weight: Vec<f64>,
+    kick_correction: Vec<[f64; 2]>,
+    kick_onset_lead: Vec<f64>,
 }
 
 /// Held inputs of one communication step.
@@ -185,6 +304,12 @@ impl ContactRotorStepper {
             kick_velocity: vec![[0.0; 2]; count],
             kick_motion: vec![[0.0; 4]; count],
             active: vec![false; count],
+            tracks: vec![EventTrack::NONE; count],
+            tracks_step_start: vec![EventTrack::NONE; count],
+            tracks_chunk_start: vec![EventTrack::NONE; count],
+            kick_weight: vec![0.0; count],
+            kick_correction: vec![[0.0; 2]; count],
+            kick_onset_lead: vec![f64::NAN; count],
         }
     }
 
@@ -214,6 +339,17 @@ impl ContactRotorStepper {
         Ok(())
     }
 
+    /// Forgets the last kicks (after the state was set from outside): the next onset or
+    /// release is charged by the midpoint rule.
+    pub fn reset_tracks(&mut self) {
+        self.tracks.iter_mut().for_each(|t| *t = EventTrack::NONE);
+    }
+
+    fn relative_motion(&self, j: usize, housing: [f64; 4]) -> [f64; 4] {
+        let m = self.motion(j);
+        [m[0] - housing[0], m[1] - housing[1], m[2] - housing[2], m[3] - housing[3]]
+    }
+
     /// Advances by `h` (module documentation). On failure the state is that before the step
     /// and the error says why.
     pub fn step(&mut self, h: f64, inputs: StepInputs) -> Result<(), String> {
@@ -221,6 +357,7 @@ impl ContactRotorStepper {
         self.step_start.copy_from_slice(self.linear.state());
         let (angle, work) = (self.linear.angle, self.contact_work);
         self.impulse_start.copy_from_slice(&self.impulse);
+        self.tracks_step_start.copy_from_slice(&self.tracks);
         let result = if self.contacts.is_empty() {
             self.linear.step(inputs.omega, inputs.omega_dot, h, inputs.modal_force, inputs.unbalance);
             self.stats.flows = 1;
@@ -240,6 +377,7 @@ impl ContactRotorStepper {
             self.linear.angle = angle;
             self.contact_work = work;
             self.impulse.copy_from_slice(&self.impulse_start);
+            self.tracks.copy_from_slice(&self.tracks_step_start);
             self.update_forces(inputs.omega, inputs.housing).ok();
         }
         result
@@ -256,6 +394,7 @@ impl ContactRotorStepper {
         for chunk in 0..chunks {
             self.chunk_start.copy_from_slice(self.linear.state());
             let angle = self.linear.angle;
+            self.tracks_chunk_start.copy_from_slice(&self.tracks);
             for j in 0..self.contacts.len() {
                 self.chunk_motion[j] = self.motion(j);
             }
@@ -266,10 +405,14 @@ impl ContactRotorStepper {
                 self.linear.sub_step(inputs.omega, inputs.omega_dot, tau, inputs.modal_force, inputs.unbalance);
             }
             self.stats.flows += 1;
-            if self.near_contact(tau, inputs.housing) {
+            if self.tracks.iter().any(|t| t.in_contact) || self.near_contact(tau, inputs.housing) {
                 self.linear.set_state(&self.chunk_start);
                 self.linear.angle = angle;
                 self.contact_chunk(tau, inputs).map_err(|e| format!("{e} (in sub-interval {chunk} of {chunks} of the step)"))?;
+            } else {
+                for j in 0..self.contacts.len() {
+                    self.tracks[j] = EventTrack::free(self.relative_motion(j, inputs.housing));
+                }
             }
         }
         Ok(())
@@ -313,6 +456,7 @@ impl ContactRotorStepper {
                     self.linear.angle = angle;
                     self.contact_work = work;
                     self.impulse.copy_from_slice(&self.impulse_chunk);
+                    self.tracks.copy_from_slice(&self.tracks_chunk_start);
                     if refinement < MAX_REFINEMENTS {
                         self.stats.refinements += 1;
                         level += 1;
@@ -333,6 +477,7 @@ impl ContactRotorStepper {
         let drift = |me: &mut Self, length: f64| {
             me.linear.sub_step(inputs.omega, inputs.omega_dot, length, inputs.modal_force, inputs.unbalance);
             me.stats.flows += 1;
+            me.tracks.iter_mut().for_each(|t| t.age += length);
         };
         drift(self, 0.5 * dt);
         for i in 0..n {
@@ -347,24 +492,80 @@ impl ContactRotorStepper {
         }
     }
 
-    /// The implicit-midpoint contact kick at the current (midpoint) positions.
+    /// The implicit-midpoint contact kick at the current (midpoint) positions, with the onset
+    /// and release of each contact located on its orbit since the last kick.
     fn kick(&mut self, dt: f64, omega: f64, housing: [f64; 4]) -> Result<(), KickError> {
         let count = self.contacts.len();
         let mut any = false;
         for j in 0..count {
-            let m = self.motion(j);
-            self.kick_motion[j] = [m[0] - housing[0], m[1] - housing[1], m[2] - housing[2], m[3] - housing[3]];
+            self.kick_motion[j] = self.relative_motion(j, housing);
             let p = self.contacts[j].contact.parameters();
             let radius = (self.kick_motion[j][0] - p.centre[0]).hypot(self.kick_motion[j][1] - p.centre[1]);
             self.active[j] = radius > p.clearance;
-            any |= self.active[j];
             self.kick_velocity[j] = [0.0; 2];
             self.kick_force[j] = [0.0; 2];
+            self.kick_weight[j] = dt;
+            self.kick_onset_lead[j] = f64::NAN;
+            self.kick_correction[j] = [0.0; 2];
+            let track = self.tracks[j];
+            // A located event needs a force continuous there (no viscous jump) and a last kick.
+            let locate = p.d_c == 0.0 && track.age > 0.0 && track.in_contact != self.active[j];
+            if locate {
+                let s = event_fraction(track.motion, self.kick_motion[j], track.age, p.centre, p.clearance);
+                if self.active[j] {
+                    // Onset at `sigma` before this kick: charge from there to the end of the cell.
+                    let sigma = (1.0 - s) * track.age;
+                    if sigma > EVENT_MIN_FRACTION * dt {
+                        let penetration = radius - p.clearance;
+                        let exponent = self.contacts[j].local_exponent(penetration);
+                        self.kick_weight[j] = power_law_weight(sigma, 0.5 * dt, exponent);
+                        self.kick_onset_lead[j] = sigma;
+                    }
+                } else {
+                    // Released `sigma` after the last kick: replace the impulse charged to that
+                    // kick's cell by the integral up to the release.
+                    let sigma = s * track.age;
+                    if sigma > EVENT_MIN_FRACTION * track.cell {
+                        let charged_correctly = if track.onset_lead.is_nan() {
+                            power_law_weight(sigma, 0.5 * track.cell, track.exponent)
+                        } else {
+                            // Onset and release around one kick: the two power laws meeting there.
+                            (track.onset_lead + sigma) / (track.exponent + 1.0)
+                        };
+                        let correction = charged_correctly - track.weight;
+                        self.kick_correction[j] = [track.force[0] * correction, track.force[1] * correction];
+                    }
+                }
+            }
+            any |= self.active[j] || self.kick_correction[j] != [0.0; 2];
         }
-        if !any {
-            return Ok(());
+        if any {
+            self.solve_kick(dt, omega)?;
+            self.apply_kick(housing);
         }
-        let mut converged = false;
+        for j in 0..count {
+            let m = self.kick_motion[j];
+            let dv = self.kick_velocity[j];
+            let penetration = (m[0] - self.contacts[j].contact.parameters().centre[0]).hypot(m[1] - self.contacts[j].contact.parameters().centre[1])
+                - self.contacts[j].contact.parameters().clearance;
+            self.tracks[j] = EventTrack {
+                age: 0.0,
+                motion: [m[0], m[1], m[2] + dv[0], m[3] + dv[1]],
+                in_contact: self.active[j],
+                force: self.kick_force[j],
+                weight: if self.active[j] { self.kick_weight[j] } else { 0.0 },
+                cell: dt,
+                exponent: if self.active[j] { self.contacts[j].local_exponent(penetration) } else { 1.0 },
+                onset_lead: self.kick_onset_lead[j],
+            };
+        }
+        Ok(())
+    }
+
+    /// Fixed point of the implicit-midpoint kick: `dV_i = sum_j G_ij (F_j(r_j, v_j + dV_j / 2)
+    /// w_j + C_j)`, `w_j` the charged durations, `C_j` the fixed release corrections.
+    fn solve_kick(&mut self, dt: f64, omega: f64) -> Result<(), KickError> {
+        let count = self.contacts.len();
         for _ in 0..KICK_ITERATIONS {
             for j in (0..count).filter(|&j| self.active[j]) {
                 let c = &self.contacts[j];
@@ -383,7 +584,7 @@ impl ContactRotorStepper {
                 let rate = v[0] * force.angle.cos() + v[1] * force.angle.sin();
                 let stiffness = c.contact.stiffness(force.penetration) * (1.0 + p.alpha_c * rate).max(1.0);
                 let damping = p.d_c + c.contact.elastic_force(force.penetration) * p.alpha_c + p.mu * force.radial / p.v_eps;
-                if dt * (stiffness / c.apparent_mass).sqrt() > self.phase_per_sub_step || dt * damping / c.apparent_mass > 0.5 {
+                if dt * (stiffness / c.apparent_mass).sqrt() > self.phase_per_sub_step || self.kick_weight[j] * damping / c.apparent_mass > 0.5 {
                     return Err(KickError::Refine);
                 }
                 self.kick_force[j] = force.on_rotor;
@@ -392,11 +593,14 @@ impl ContactRotorStepper {
             let mut size = 0.0f64;
             for i in 0..count {
                 let mut dv = [0.0; 2];
-                for j in (0..count).filter(|&j| self.active[j]) {
+                for j in 0..count {
+                    let impulse = self.impulse_of(j);
+                    if impulse == [0.0; 2] {
+                        continue;
+                    }
                     let g = self.mobility[i * count + j];
-                    let f = self.kick_force[j];
-                    dv[0] += (g[0][0] * f[0] + g[0][1] * f[1]) * dt;
-                    dv[1] += (g[1][0] * f[0] + g[1][1] * f[1]) * dt;
+                    dv[0] += g[0][0] * impulse[0] + g[0][1] * impulse[1];
+                    dv[1] += g[1][0] * impulse[0] + g[1][1] * impulse[1];
                 }
                 let old = self.kick_velocity[i];
                 change = change.max((dv[0] - old[0]).abs()).max((dv[1] - old[1]).abs());
@@ -404,30 +608,104 @@ impl ContactRotorStepper {
                 self.kick_velocity[i] = dv;
             }
             if change <= 1e-13 * size {
-                converged = true;
-                break;
+                return Ok(());
             }
         }
-        if !converged {
-            return Err(KickError::Refine);
+        Err(KickError::Refine)
+    }
+
+    /// Impulse of contact `j` in the current kick [N s].
+    fn impulse_of(&self, j: usize) -> [f64; 2] {
+        let c = self.kick_correction[j];
+        if self.active[j] {
+            let (f, w) = (self.kick_force[j], self.kick_weight[j]);
+            [f[0] * w + c[0], f[1] * w + c[1]]
+        } else {
+            c
         }
-        // Apply: eta' += sum_j Phi_j^T F_j dt; the kinetic energy changes by exactly
-        // sum_j F_j . (v_j + dV_j / 2) dt (absolute velocities), the recorded work.
+    }
+
+    /// Applies the solved kick: `eta' += sum_j Phi_j^T I_j`; the kinetic energy changes by
+    /// exactly `sum_j I_j . (v_j + dV_j / 2)` (absolute velocities), the recorded work.
+    fn apply_kick(&mut self, housing: [f64; 4]) {
         let n = self.linear.rotor.modes;
-        for j in (0..count).filter(|&j| self.active[j]) {
+        for j in 0..self.contacts.len() {
+            let impulse = self.impulse_of(j);
+            if impulse == [0.0; 2] {
+                continue;
+            }
             let c = &self.contacts[j];
-            let f = self.kick_force[j];
             for (k, rate) in self.linear.state_mut()[n..].iter_mut().enumerate() {
-                *rate += (c.shape_z[k] * f[0] + c.shape_y[k] * f[1]) * dt;
+                *rate += c.shape_z[k] * impulse[0] + c.shape_y[k] * impulse[1];
             }
             let [_, _, vz, vy] = self.kick_motion[j];
             let dv = self.kick_velocity[j];
             let v = [vz + housing[2] + 0.5 * dv[0], vy + housing[3] + 0.5 * dv[1]];
-            self.contact_work += (f[0] * v[0] + f[1] * v[1]) * dt;
-            self.impulse[j][0] += f[0] * dt;
-            self.impulse[j][1] += f[1] * dt;
-            self.stats.contact_kicks += 1;
+            self.contact_work += impulse[0] * v[0] + impulse[1] * v[1];
+            self.impulse[j][0] += impulse[0];
+            self.impulse[j][1] += impulse[1];
+            if self.active[j] {
+                self.stats.contact_kicks += 1;
+            }
         }
-        Ok(())
+    }
+}
+
+impl StationContact {
+    /// `u F'(u) / F(u)` of the elastic law at penetration `u` (1 for the linear law), kept in
+    /// [0.5, 4] against round-off at the smallest penetrations.
+    fn local_exponent(&self, penetration: f64) -> f64 {
+        let force = self.contact.elastic_force(penetration);
+        if force <= 0.0 || penetration <= 0.0 {
+            return 1.0;
+        }
+        (penetration * self.contact.stiffness(penetration) / force).clamp(0.5, 4.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_event_track_survives_its_serialisation_and_nonsense_is_refused() {
+        let track = EventTrack { age: 3e-6, motion: [8e-4, 1e-5, 0.1, -0.2], in_contact: true, force: [-700.0, 20.0], weight: 2e-6, cell: 2e-6, exponent: 1.03, onset_lead: 5e-7 };
+        let mut slot = [0.0; EventTrack::LEN];
+        track.save(&mut slot);
+        assert_eq!(EventTrack::restore(&slot).unwrap(), track);
+        EventTrack::NONE.save(&mut slot);
+        assert!(EventTrack::restore(&slot).unwrap().age.is_nan());
+        for (index, bad) in [(0, -1.0), (3, f64::NAN), (5, 0.5), (9, -1e-6), (10, 0.0), (11, -1.0)] {
+            track.save(&mut slot);
+            slot[index] = bad;
+            assert!(EventTrack::restore(&slot).is_err(), "value {bad} at {index} accepted");
+        }
+        assert!(EventTrack::restore(&slot[..5]).is_err());
+    }
+
+    #[test]
+    fn the_power_law_weight_integrates_the_force_model_exactly() {
+        // Linear force through zero at the event: int_0^{s+e} F t/s dt = F (s+e)^2 / (2 s).
+        let (sigma, extra) = (0.3e-6, 1e-6);
+        assert!((power_law_weight(sigma, extra, 1.0) - (sigma + extra).powi(2) / (2.0 * sigma)).abs() < 1e-18);
+        // Onset at the cell start (sigma = dt/2): the midpoint rule's dt, exact for a linear force.
+        assert!((power_law_weight(0.5e-6, 0.5e-6, 1.0) - 1e-6).abs() < 1e-18);
+        // p = 1.5 against the closed form s/(p+1) ((s+e)/s)^(p+1).
+        let w = power_law_weight(sigma, extra, 1.5);
+        let reference = sigma / 2.5 * ((sigma + extra) / sigma).powf(2.5);
+        assert!((w / reference - 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn the_event_is_found_on_the_hermite_orbit() {
+        // Straight radial flight along z at 0.1 m/s from 0.79 mm to 0.81 mm over 0.2 ms: the
+        // cubic Hermite curve of a straight uniform motion is that motion, the gap closes at
+        // exactly the half.
+        let (a, b) = ([0.79e-3, 0.0, 0.1, 0.0], [0.81e-3, 0.0, 0.1, 0.0]);
+        let s = event_fraction(a, b, 2e-4, [0.0; 2], 0.8e-3);
+        assert!((s - 0.5).abs() < 1e-12, "{s}");
+        // And the release the other way.
+        let s = event_fraction(b, [0.79e-3, 0.0, -0.1, 0.0], 2e-4, [0.0; 2], 0.8e-3);
+        assert!(s > 0.0 && s < 1.0);
     }
 }
