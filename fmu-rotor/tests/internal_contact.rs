@@ -115,9 +115,11 @@ fn internal_contact_gives_the_same_trajectory_for_communication_steps_from_1e_5_
     for h in [1e-4, 1e-3, 1e-2] {
         let d = largest_difference(&internal(h, every, samples), &reference);
         println!("h = {h:e}: largest orbit difference to h = 1e-5 over 0.2 s: {d:.3e} m ({:.2e} of s_c)", d / CLEARANCE);
-        // The library test measures this splitting error (1.9e-4 s_c, second order); here
-        // measured 1.1e-4 s_c.
-        assert!(d < 1e-3 * CLEARANCE, "{d}");
+        // The splitting error at the FMU's default sub-step phase 0.1: the library test measures
+        // 1.9e-4 s_c at phase 0.05 and second order, so ~7.6e-4 s_c is expected here (measured
+        // 7.6e-4); the bound leaves room for rounding that differs between CPUs in this bouncing
+        // motion.
+        assert!(d < 2e-3 * CLEARANCE, "{d}");
     }
 }
 

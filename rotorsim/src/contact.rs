@@ -200,6 +200,20 @@ pub struct ContactForce {
     pub slip_velocity: f64,
 }
 
+/// The position-dependent part of a contact evaluation ([`Contact::geometry`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactGeometry {
+    /// `u = delta_r - s_c` [m].
+    pub penetration: f64,
+    /// `theta_c` (2.18) [rad] and its sine and cosine.
+    pub angle: f64,
+    pub sin: f64,
+    pub cos: f64,
+    /// `F_el(u)` [N] and `dF_el/du` [N/m] (zero out of contact).
+    pub elastic: f64,
+    pub stiffness: f64,
+}
+
 /// Keogh-Cole constants: compliance scale `c = 2 (1 - nu^2) / (pi E l)` [m/N] and the force
 /// scale `A = 2 pi E s_c l / (1 - nu^2) = 4 s_c / c` [N], so that (2.17) reads
 /// `u = c F (ln(A / F) - 1)`.
@@ -246,14 +260,21 @@ impl KeoghCole {
 
     /// Contact stiffness `dF/du = 1 / (c (ln(A/F) - 2))` at penetration `u` (zero at onset).
     pub fn stiffness(&self, penetration: f64) -> f64 {
-        let force = self.force(penetration);
-        if force <= 0.0 {
-            return 0.0;
+        self.force_and_stiffness(penetration).1
+    }
+
+    /// [`force`](Self::force) and [`stiffness`](Self::stiffness) from one Newton solution: with
+    /// `F = A e^-L`, `ln(A/F) = L`.
+    pub fn force_and_stiffness(&self, penetration: f64) -> (f64, f64) {
+        let limit = self.penetration_limit();
+        if penetration <= 0.0 {
+            (0.0, 0.0)
+        } else if penetration < limit {
+            let exponent = keogh_cole_exponent(penetration / (self.compliance * self.force_scale));
+            (self.force_scale * (-exponent).exp(), 1.0 / (self.compliance * (exponent - 2.0)))
+        } else {
+            (self.force(penetration), 1.0 / self.compliance)
         }
-        if penetration >= self.penetration_limit() {
-            return 1.0 / self.compliance;
-        }
-        1.0 / (self.compliance * ((self.force_scale / force).ln() - 2.0))
     }
 }
 
@@ -379,6 +400,17 @@ impl Contact {
         }
     }
 
+    /// `(F_el(u), dF_el/du)` together (one Newton solution for Keogh-Cole).
+    pub fn elastic_force_and_stiffness(&self, penetration: f64) -> (f64, f64) {
+        if penetration <= 0.0 {
+            return (0.0, 0.0);
+        }
+        match self.params.law {
+            RadialLaw::KeoghCole { .. } => self.keogh_cole.expect("set in new").force_and_stiffness(penetration),
+            _ => (self.elastic_force(penetration), self.stiffness(penetration)),
+        }
+    }
+
     /// Elastic contact stiffness `dF_el/du` at penetration `u`.
     pub fn stiffness(&self, penetration: f64) -> f64 {
         if penetration <= 0.0 {
@@ -396,8 +428,14 @@ impl Contact {
         if penetration <= 0.0 {
             return 0.0;
         }
+        self.damped(self.elastic_force(penetration), penetration_rate)
+    }
+
+    /// `max(0, F_el (1 + alpha_c u') + d_c u')` for a given elastic force; the clamp forbids
+    /// adhesion.
+    fn damped(&self, elastic: f64, penetration_rate: f64) -> f64 {
         let p = &self.params;
-        (self.elastic_force(penetration) * (1.0 + p.alpha_c * penetration_rate) + p.d_c * penetration_rate).max(0.0)
+        (elastic * (1.0 + p.alpha_c * penetration_rate) + p.d_c * penetration_rate).max(0.0)
     }
 
     /// The contact force for the journal at `r` moving with `v` (relative to the housing) and
@@ -406,24 +444,38 @@ impl Contact {
         if !(r.iter().chain(&v).all(|x| x.is_finite()) && omega.is_finite()) {
             return Err(ContactError::Input(format!("non-finite input: r = {r:?}, v = {v:?}, Omega = {omega}")));
         }
+        Ok(self.force_at(&self.geometry(r), v, omega))
+    }
+
+    /// What the force depends on through the position `r` only: (2.18), the penetration and the
+    /// elastic force and stiffness there (an implicit kick evaluates the force at one position
+    /// for several velocities). `r` must be finite.
+    pub fn geometry(&self, r: [f64; 2]) -> ContactGeometry {
         let p = &self.params;
         let d = [r[0] - p.centre[0], r[1] - p.centre[1]];
-        let delta_r = d[0].hypot(d[1]);
         let angle = d[1].atan2(d[0]); // (2.18)
         let (sin, cos) = angle.sin_cos();
+        let penetration = d[0].hypot(d[1]) - p.clearance;
+        let (elastic, stiffness) = self.elastic_force_and_stiffness(penetration);
+        ContactGeometry { penetration, angle, sin, cos, elastic, stiffness }
+    }
+
+    /// The force at `geometry` for the velocity `v` (finite) and spin `omega`.
+    pub fn force_at(&self, geometry: &ContactGeometry, v: [f64; 2], omega: f64) -> ContactForce {
+        let p = &self.params;
+        let ContactGeometry { penetration, angle, sin, cos, elastic, .. } = *geometry;
         let slip_velocity = p.journal_radius * omega - v[0] * sin + v[1] * cos; // (2.19)
-        let penetration = delta_r - p.clearance;
         let mut out = ContactForce { penetration, angle, slip_velocity, ..ContactForce::default() };
         if penetration <= 0.0 {
-            return Ok(out);
+            return out;
         }
-        let radial = self.radial_force(penetration, v[0] * cos + v[1] * sin);
+        let radial = self.damped(elastic, v[0] * cos + v[1] * sin);
         let friction = p.mu * radial * (slip_velocity / p.v_eps).tanh(); // (2.20), regularised
         out.in_contact = true;
         out.radial = radial;
         out.friction = friction;
         // (2.21) is the force on the bearing; the rotor gets minus it.
         out.on_rotor = [-(radial * cos - friction * sin), -(friction * cos + radial * sin)];
-        Ok(out)
+        out
     }
 }

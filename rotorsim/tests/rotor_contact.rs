@@ -118,11 +118,11 @@ fn a_radial_impact_rebounds_with_the_restitution_of_the_contact_law() {
             assert!((de - work).abs() <= 1e-9 * work.abs(), "{de} {work}");
             // Impulse balance of a free mass: int F dt = m (v1 - v0) = -m v0 (1 + e).
             assert!((impulse + M * v0 * (1.0 + e)).abs() <= 1e-9 * M * v0, "{impulse}");
-            if phase <= 0.05 {
-                // Reproduce the law's restitution to 1e-4 of its loss 1 - e (measured <= 5.4e-7,
-                // 1.4e-5 of the loss; 1.5e-5 before onset and release were root-located).
-                assert!((e - expected).abs() < 1e-4 * (1.0 - expected), "{e} vs {expected}");
-            }
+            // Reproduce the law's restitution to 1e-3 of its loss 1 - e at the default phase 0.1
+            // (measured <= 5.3e-6, 2.7e-4 of the loss), 1e-4 at 0.05 and finer (measured <=
+            // 5.4e-7, 1.4e-5 of the loss). Before onset and release were root-located: 1.5e-5 at 0.05.
+            let bound = if phase <= 0.05 { 1e-4 } else { 1e-3 };
+            assert!((e - expected).abs() < bound * (1.0 - expected), "{e} vs {expected}");
         }
     }
 }

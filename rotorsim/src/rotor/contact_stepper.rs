@@ -64,12 +64,14 @@
 //!   what is recorded as work, so the energy books close for the event impulses too.
 
 use super::reduced::RotorStepper;
-use crate::contact::{Contact, ContactForce, RadialLaw};
+use crate::contact::{Contact, ContactForce, ContactGeometry, RadialLaw};
 
 /// Largest `dt omega_c` of a contact sub-step (accuracy, not stability: the splitting is stable to
-/// 2). 0.05 resolves an impact by `pi / 0.05 ~ 60` sub-steps; the restitution error this leaves
-/// is measured in `rotorsim/tests/rotor_contact.rs`.
-pub const DEFAULT_PHASE_PER_SUB_STEP: f64 = 0.05;
+/// 2). 0.1 resolves an impact by `pi / 0.1 ~ 30` sub-steps; the restitution error this leaves
+/// (<= 5.3e-6, 2.7e-4 of the loss `1 - beta`) is measured in `rotorsim/tests/rotor_contact.rs`.
+/// With onset and release root-located this is more accurate than 0.05 was without (1.5e-5), at
+/// half the cost.
+pub const DEFAULT_PHASE_PER_SUB_STEP: f64 = 0.1;
 /// Halvings of the contact sub-step allowed beyond its reference size before a step fails.
 pub const MAX_REFINEMENTS: u32 = 8;
 /// A free-flight chunk whose interpolated orbit comes within this fraction of the clearance is
@@ -230,6 +232,7 @@ pub struct ContactRotorStepper {
     kick_force: Vec<[f64; 2]>,
     kick_velocity: Vec<[f64; 2]>,
     kick_motion: Vec<[f64; 4]>,
+    kick_geometry: Vec<ContactGeometry>,
     active: Vec<bool>,
     /// Event location per contact (module documentation), and its copies at the step and
     /// chunk starts for restarts.
@@ -303,6 +306,7 @@ impl ContactRotorStepper {
             kick_force: vec![[0.0; 2]; count],
             kick_velocity: vec![[0.0; 2]; count],
             kick_motion: vec![[0.0; 4]; count],
+            kick_geometry: vec![ContactGeometry::default(); count],
             active: vec![false; count],
             tracks: vec![EventTrack::NONE; count],
             tracks_step_start: vec![EventTrack::NONE; count],
@@ -499,9 +503,19 @@ impl ContactRotorStepper {
         let mut any = false;
         for j in 0..count {
             self.kick_motion[j] = self.relative_motion(j, housing);
-            let p = self.contacts[j].contact.parameters();
-            let radius = (self.kick_motion[j][0] - p.centre[0]).hypot(self.kick_motion[j][1] - p.centre[1]);
-            self.active[j] = radius > p.clearance;
+            let m = self.kick_motion[j];
+            if !m.iter().all(|x| x.is_finite()) {
+                return Err(KickError::Fatal("the rotor state is no longer finite".into()));
+            }
+            let c = &self.contacts[j];
+            let p = c.contact.parameters();
+            // The position is fixed during the kick: the penetration and the elastic force once.
+            let geometry = c.contact.geometry([m[0], m[1]]);
+            self.kick_geometry[j] = geometry;
+            self.active[j] = geometry.penetration > 0.0;
+            if geometry.penetration > c.max_penetration {
+                return Err(KickError::Fatal(format!("penetration {:.3e} m beyond the range {:.3e} m of the contact law", geometry.penetration, c.max_penetration)));
+            }
             self.kick_velocity[j] = [0.0; 2];
             self.kick_force[j] = [0.0; 2];
             self.kick_weight[j] = dt;
@@ -516,8 +530,7 @@ impl ContactRotorStepper {
                     // Onset at `sigma` before this kick: charge from there to the end of the cell.
                     let sigma = (1.0 - s) * track.age;
                     if sigma > EVENT_MIN_FRACTION * dt {
-                        let penetration = radius - p.clearance;
-                        let exponent = self.contacts[j].local_exponent(penetration);
+                        let exponent = local_exponent(&geometry);
                         self.kick_weight[j] = power_law_weight(sigma, 0.5 * dt, exponent);
                         self.kick_onset_lead[j] = sigma;
                     }
@@ -546,8 +559,6 @@ impl ContactRotorStepper {
         for j in 0..count {
             let m = self.kick_motion[j];
             let dv = self.kick_velocity[j];
-            let penetration = (m[0] - self.contacts[j].contact.parameters().centre[0]).hypot(m[1] - self.contacts[j].contact.parameters().centre[1])
-                - self.contacts[j].contact.parameters().clearance;
             self.tracks[j] = EventTrack {
                 age: 0.0,
                 motion: [m[0], m[1], m[2] + dv[0], m[3] + dv[1]],
@@ -555,7 +566,7 @@ impl ContactRotorStepper {
                 force: self.kick_force[j],
                 weight: if self.active[j] { self.kick_weight[j] } else { 0.0 },
                 cell: dt,
-                exponent: if self.active[j] { self.contacts[j].local_exponent(penetration) } else { 1.0 },
+                exponent: if self.active[j] { local_exponent(&self.kick_geometry[j]) } else { 1.0 },
                 onset_lead: self.kick_onset_lead[j],
             };
         }
@@ -569,21 +580,19 @@ impl ContactRotorStepper {
         for _ in 0..KICK_ITERATIONS {
             for j in (0..count).filter(|&j| self.active[j]) {
                 let c = &self.contacts[j];
-                let [rz, ry, vz, vy] = self.kick_motion[j];
+                let [_, _, vz, vy] = self.kick_motion[j];
                 let dv = self.kick_velocity[j];
                 let v = [vz + 0.5 * dv[0], vy + 0.5 * dv[1]];
-                let force = c.contact.force([rz, ry], v, omega).map_err(|e| KickError::Fatal(e.to_string()))?;
-                if force.penetration > c.max_penetration {
-                    return Err(KickError::Fatal(format!(
-                        "penetration {:.3e} m beyond the range {:.3e} m of the contact law",
-                        force.penetration, c.max_penetration
-                    )));
+                if !(v[0].is_finite() && v[1].is_finite()) {
+                    return Err(KickError::Refine);
                 }
+                let geometry = &self.kick_geometry[j];
+                let force = c.contact.force_at(geometry, v, omega);
                 // Accuracy of the sub-step: the local contact frequency, damping included.
                 let p = c.contact.parameters();
-                let rate = v[0] * force.angle.cos() + v[1] * force.angle.sin();
-                let stiffness = c.contact.stiffness(force.penetration) * (1.0 + p.alpha_c * rate).max(1.0);
-                let damping = p.d_c + c.contact.elastic_force(force.penetration) * p.alpha_c + p.mu * force.radial / p.v_eps;
+                let rate = v[0] * geometry.cos + v[1] * geometry.sin;
+                let stiffness = geometry.stiffness * (1.0 + p.alpha_c * rate).max(1.0);
+                let damping = p.d_c + geometry.elastic * p.alpha_c + p.mu * force.radial / p.v_eps;
                 if dt * (stiffness / c.apparent_mass).sqrt() > self.phase_per_sub_step || self.kick_weight[j] * damping / c.apparent_mass > 0.5 {
                     return Err(KickError::Refine);
                 }
@@ -651,16 +660,13 @@ impl ContactRotorStepper {
     }
 }
 
-impl StationContact {
-    /// `u F'(u) / F(u)` of the elastic law at penetration `u` (1 for the linear law), kept in
-    /// [0.5, 4] against round-off at the smallest penetrations.
-    fn local_exponent(&self, penetration: f64) -> f64 {
-        let force = self.contact.elastic_force(penetration);
-        if force <= 0.0 || penetration <= 0.0 {
-            return 1.0;
-        }
-        (penetration * self.contact.stiffness(penetration) / force).clamp(0.5, 4.0)
+/// `u F'(u) / F(u)` of the elastic law at a contact position (1 for the linear law), kept in
+/// [0.5, 4] against round-off at the smallest penetrations.
+fn local_exponent(geometry: &ContactGeometry) -> f64 {
+    if geometry.elastic <= 0.0 || geometry.penetration <= 0.0 {
+        return 1.0;
     }
+    (geometry.penetration * geometry.stiffness / geometry.elastic).clamp(0.5, 4.0)
 }
 
 #[cfg(test)]

@@ -176,6 +176,37 @@ struct StepMatrices {
     h: f64,
     rows: Vec<f64>,
     last_used: u64,
+    held: HeldForcing,
+}
+
+/// The forcing part of one step for held inputs, `Gamma p` and the unbalance response split as
+/// `cos(phi) a + sin(phi) b` by the rotor angle `phi` at the step's start: sub-steps of one
+/// communication step (contact sub-stepping) share the inputs, so each then costs `E x` plus
+/// three vector terms instead of the whole `[E | Gamma | Hc | -Hs]` product (2N x 2N against
+/// 2N x 5N multiply-adds).
+#[derive(Default)]
+struct HeldForcing {
+    /// The inputs the vectors are for (compared bit for bit); `valid` false: none yet.
+    valid: bool,
+    omega_dot: f64,
+    modal_force: Vec<f64>,
+    unbalance: Vec<(f64, f64)>,
+    constant: Vec<f64>,
+    cos_part: Vec<f64>,
+    sin_part: Vec<f64>,
+    rotating: bool,
+}
+
+impl HeldForcing {
+    fn matches(&self, omega_dot: f64, modal_force: &[f64], unbalance: &[(f64, f64)]) -> bool {
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+        self.valid
+            && same(self.omega_dot, omega_dot)
+            && self.modal_force.len() == modal_force.len()
+            && self.modal_force.iter().zip(modal_force).all(|(a, b)| same(*a, *b))
+            && self.unbalance.len() == unbalance.len()
+            && self.unbalance.iter().zip(unbalance).all(|(a, b)| same(a.0, b.0) && same(a.1, b.1))
+    }
 }
 
 impl StepMatrices {
@@ -349,7 +380,7 @@ impl RotorStepper {
             return i;
         }
         let rows = self.step_matrices(omega, h);
-        let entry = StepMatrices { omega, h, rows, last_used: self.cache_clock };
+        let entry = StepMatrices { omega, h, rows, last_used: self.cache_clock, held: HeldForcing::default() };
         if self.cache.len() < CACHED_STEP_SIZES {
             self.cache.push(entry);
             self.cache.len() - 1
@@ -425,6 +456,10 @@ impl RotorStepper {
         }
         let cached = if use_table { usize::MAX } else { self.ensure_matrices(omega, h) };
         self.previous_omega = omega;
+        if !allow_table {
+            self.advance_held(cached, omega, omega_dot, h, modal_force, unbalance);
+            return;
+        }
         // Input vector [x; p; Re q; Im q] with the unbalance
         // q_k = (Omega^2 - j Omega') e^{j phi} sum_d me_d e^{j beta_d} U_dk; then
         // x+ = E x + Gamma p + Hc Re q - Hs Im q = Re(...(Hc + j Hs) q) as derived above.
@@ -461,6 +496,59 @@ impl RotorStepper {
             for (r, next) in self.state.iter_mut().enumerate() {
                 *next = dot(&m.rows[r * width..r * width + used], input);
             }
+        }
+        crate::linalg::flush_tiny(&mut self.state);
+        self.angle += omega * h;
+    }
+
+    /// One sub-step with the forcing of held inputs ([`HeldForcing`]), computed on the first
+    /// sub-step of that size with these inputs.
+    fn advance_held(&mut self, cached: usize, omega: f64, omega_dot: f64, h: f64, modal_force: &[f64], unbalance: &[(f64, f64)]) {
+        let n = self.rotor.modes;
+        let s = 2 * n;
+        let width = s + 3 * n;
+        let m = &mut self.cache[cached];
+        if !m.held.matches(omega_dot, modal_force, unbalance) {
+            let held = &mut m.held;
+            held.omega_dot = omega_dot;
+            held.modal_force.clear();
+            held.modal_force.extend_from_slice(modal_force);
+            held.unbalance.clear();
+            held.unbalance.extend_from_slice(unbalance);
+            // Q0 = (Omega^2 - j Omega') sum_d me_d e^{j beta_d} U_d, so that q = Q0 e^{j phi}.
+            let factor = c64::new(omega * omega, -omega_dot);
+            self.input[..2 * n].fill(0.0);
+            held.rotating = false;
+            for (d, &(me, phase)) in unbalance.iter().enumerate() {
+                if me != 0.0 && factor != c64::new(0.0, 0.0) {
+                    held.rotating = true;
+                    let q = c64::new(me * phase.cos(), me * phase.sin()) * factor;
+                    for (k, &shape) in self.rotor.unbalance_shapes[d].iter().enumerate() {
+                        let force = shape * q;
+                        self.input[k] += force.re;
+                        self.input[n + k] += force.im;
+                    }
+                }
+            }
+            let (re_q0, im_q0) = self.input[..2 * n].split_at(n);
+            held.constant.resize(s, 0.0);
+            held.cos_part.resize(s, 0.0);
+            held.sin_part.resize(s, 0.0);
+            for r in 0..s {
+                let row = &m.rows[r * width..(r + 1) * width];
+                let (gamma, cos_block, sin_block) = (&row[s..s + n], &row[s + n..s + 2 * n], &row[s + 2 * n..]);
+                held.constant[r] = dot(gamma, modal_force);
+                // Re q = Re Q0 cos - Im Q0 sin, Im q = Re Q0 sin + Im Q0 cos.
+                held.cos_part[r] = if held.rotating { dot(cos_block, re_q0) + dot(sin_block, im_q0) } else { 0.0 };
+                held.sin_part[r] = if held.rotating { dot(sin_block, re_q0) - dot(cos_block, im_q0) } else { 0.0 };
+            }
+            held.valid = true;
+        }
+        let held = &m.held;
+        let (cos, sin) = if held.rotating { (self.angle.cos(), self.angle.sin()) } else { (0.0, 0.0) };
+        self.input[..s].copy_from_slice(&self.state);
+        for (r, next) in self.state.iter_mut().enumerate() {
+            *next = dot(&m.rows[r * width..r * width + s], &self.input[..s]) + held.constant[r] + cos * held.cos_part[r] + sin * held.sin_part[r];
         }
         crate::linalg::flush_tiny(&mut self.state);
         self.angle += omega * h;
