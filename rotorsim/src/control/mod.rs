@@ -24,8 +24,9 @@ pub use statespace::{hinf_norm, lft_lower, HinfNorm, StateSpace};
 use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::Mat;
 
-/// Dense helpers shared by the control modules (small, allocation is not a concern at design time).
-pub(crate) mod dense {
+/// Dense helpers shared by the control modules and the design crates (small, allocation is not a
+/// concern at design time).
+pub mod dense {
     use super::*;
 
     pub fn t(m: &Mat<f64>) -> Mat<f64> {
