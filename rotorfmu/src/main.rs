@@ -16,6 +16,7 @@ mod design;
 mod figures;
 mod plot;
 mod rotor_commands;
+mod verify;
 
 const USAGE: &str = "\
 usage:
@@ -62,7 +63,8 @@ usage:
       and check models (default 0); the --w* options change the preset's weights.
   rotorfmu plot-amb <out.svg|out.png>
       Force-current and force-displacement characteristics of the thesis bearing: nonlinear
-      (2.8), saturated (2.14) and linearised (2.10), as thesis Fig. 2.6.";
+      (2.8), saturated (2.14) and linearised (2.10), as thesis Fig. 2.6.
+";
 
 type DescribeFn = unsafe extern "C" fn(*const c_char, c_int, *mut *mut c_char) -> c_int;
 type FreeFn = unsafe extern "C" fn(*mut c_char);
@@ -131,11 +133,15 @@ const VALUE_OPTIONS: &[&str] = &[
 ];
 const FLAGS: &[&str] = &["--shapes"];
 
+fn usage() -> String {
+    format!("{USAGE}{}", verify::USAGE)
+}
+
 fn parse_args() -> Result<Args, String> {
     let mut args = std::env::args().skip(1);
-    let mut command = args.next().ok_or(USAGE)?;
+    let mut command = args.next().ok_or_else(usage)?;
     if command == "-h" || command == "--help" {
-        return Err(USAGE.into());
+        return Err(usage());
     }
     if command == "design" {
         let kind = args.next().ok_or_else(|| format!("design: which design? (pd, hinf)\n{USAGE}"))?;
@@ -323,6 +329,13 @@ fn run() -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("verify") => return verify::main(&args[1..]),
+        // Hidden: one dynamic probe of `verify`, run in a child process (verify/probe.rs).
+        Some("__verify-probe") if args.len() == 3 => return verify::probe_main(&args[1], Path::new(&args[2])),
+        _ => {}
+    }
     match run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {

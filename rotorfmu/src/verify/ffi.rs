@@ -1,0 +1,147 @@
+//! The FMI 2.0 C API, loaded symbol by symbol (a missing one is reported, not fatal).
+
+use std::cell::RefCell;
+use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::path::Path;
+
+pub type Component = *mut c_void;
+pub type State = *mut c_void;
+
+pub const OK: c_int = 0;
+pub const WARNING: c_int = 1;
+pub const DISCARD: c_int = 2;
+pub const ERROR: c_int = 3;
+pub const FATAL: c_int = 4;
+pub const CO_SIMULATION: c_int = 1;
+
+pub fn status_name(s: c_int) -> String {
+    match s {
+        OK => "fmi2OK".into(),
+        WARNING => "fmi2Warning".into(),
+        DISCARD => "fmi2Discard".into(),
+        ERROR => "fmi2Error".into(),
+        FATAL => "fmi2Fatal".into(),
+        5 => "fmi2Pending".into(),
+        other => format!("status {other} (not an fmi2Status)"),
+    }
+}
+
+/// What the logger received, reached through componentEnvironment.
+#[derive(Default)]
+pub struct Sink {
+    pub messages: RefCell<Vec<String>>,
+}
+
+impl Sink {
+    pub fn last(&self) -> Option<String> {
+        self.messages.borrow().last().cloned()
+    }
+}
+
+/// Non-variadic stand-in for the variadic fmi2CallbackLogger: on x86-64 System V a
+/// non-variadic callee reads the fixed arguments a variadic call passes in the same registers.
+/// The message is kept as the FMU wrote it (no printf expansion).
+unsafe extern "C" fn logger(env: *mut c_void, _name: *const c_char, status: c_int, category: *const c_char, message: *const c_char) {
+    if env.is_null() {
+        return;
+    }
+    let sink = &*(env as *const Sink);
+    let text = |p: *const c_char| if p.is_null() { String::new() } else { CStr::from_ptr(p).to_string_lossy().into_owned() };
+    if let Ok(mut m) = sink.messages.try_borrow_mut() {
+        m.push(format!("[{} {}] {}", status_name(status), text(category), text(message)));
+    }
+}
+
+extern "C" {
+    fn calloc(n: usize, size: usize) -> *mut c_void;
+    fn free(p: *mut c_void);
+}
+
+unsafe extern "C" fn allocate(n: usize, size: usize) -> *mut c_void {
+    calloc(n, size)
+}
+
+unsafe extern "C" fn release(p: *mut c_void) {
+    free(p)
+}
+
+#[repr(C)]
+pub struct Callbacks {
+    logger: *const c_void,
+    allocate: *const c_void,
+    free: *const c_void,
+    step_finished: *const c_void,
+    env: *mut c_void,
+}
+
+impl Callbacks {
+    pub fn logging_to(sink: &Sink) -> Callbacks {
+        Callbacks {
+            logger: logger as *const c_void,
+            allocate: allocate as *const c_void,
+            free: release as *const c_void,
+            step_finished: std::ptr::null(),
+            env: sink as *const Sink as *mut c_void,
+        }
+    }
+}
+
+#[allow(non_snake_case)]
+macro_rules! api {
+    ($($name:ident : $ty:ty),* $(,)?) => {
+        #[allow(non_snake_case)]
+        pub struct Api { _lib: libloading::Library, pub missing: Vec<&'static str>, $(pub $name: Option<$ty>),* }
+        impl Api {
+            #[allow(non_snake_case)]
+            pub fn load(path: &Path) -> Result<Api, String> {
+                // SAFETY: loading the FMU runs its initialisers; that is what every master does,
+                // and it happens in a probe child process so a crash is contained.
+                let lib = unsafe { libloading::Library::new(path) }.map_err(|e| format!("cannot load {}: {e}", path.display()))?;
+                let mut missing = Vec::new();
+                $(
+                    // SAFETY: the FMI 2.0 header gives these signatures.
+                    let $name: Option<$ty> = unsafe { lib.get::<$ty>(concat!(stringify!($name), "\0").as_bytes()) }.ok().map(|s| *s);
+                    if $name.is_none() { missing.push(stringify!($name)); }
+                )*
+                Ok(Api { _lib: lib, missing, $($name),* })
+            }
+        }
+    };
+}
+
+api! {
+    fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
+    fmi2GetVersion: unsafe extern "C" fn() -> *const c_char,
+    fmi2Instantiate: unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Callbacks, c_int, c_int) -> Component,
+    fmi2FreeInstance: unsafe extern "C" fn(Component),
+    fmi2SetupExperiment: unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> c_int,
+    fmi2EnterInitializationMode: unsafe extern "C" fn(Component) -> c_int,
+    fmi2ExitInitializationMode: unsafe extern "C" fn(Component) -> c_int,
+    fmi2Terminate: unsafe extern "C" fn(Component) -> c_int,
+    fmi2GetReal: unsafe extern "C" fn(Component, *const c_uint, usize, *mut f64) -> c_int,
+    fmi2GetInteger: unsafe extern "C" fn(Component, *const c_uint, usize, *mut c_int) -> c_int,
+    fmi2GetBoolean: unsafe extern "C" fn(Component, *const c_uint, usize, *mut c_int) -> c_int,
+    fmi2SetReal: unsafe extern "C" fn(Component, *const c_uint, usize, *const f64) -> c_int,
+    fmi2SetInteger: unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int) -> c_int,
+    fmi2SetBoolean: unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int) -> c_int,
+    fmi2GetFMUstate: unsafe extern "C" fn(Component, *mut State) -> c_int,
+    fmi2SetFMUstate: unsafe extern "C" fn(Component, State) -> c_int,
+    fmi2FreeFMUstate: unsafe extern "C" fn(Component, *mut State) -> c_int,
+    fmi2SerializedFMUstateSize: unsafe extern "C" fn(Component, State, *mut usize) -> c_int,
+    fmi2SerializeFMUstate: unsafe extern "C" fn(Component, State, *mut c_char, usize) -> c_int,
+    fmi2DeSerializeFMUstate: unsafe extern "C" fn(Component, *const c_char, usize, *mut State) -> c_int,
+    fmi2DoStep: unsafe extern "C" fn(Component, f64, f64, c_int) -> c_int,
+}
+
+pub fn c_string(s: &str) -> CString {
+    CString::new(s.replace('\0', "")).unwrap_or_default()
+}
+
+pub fn c_str_or(p: *const c_char, default: &str) -> String {
+    if p.is_null() {
+        default.to_string()
+    } else {
+        // SAFETY: the FMU returns a NUL-terminated string it owns.
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+    }
+}

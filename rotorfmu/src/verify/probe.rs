@@ -1,0 +1,652 @@
+//! Dynamic checks through the C ABI. Each probe runs in a child process (`rotorfmu
+//! __verify-probe <name> <dir>`), so an FMU that crashes or hangs is a finding of that probe and
+//! the other probes still run. The child prints one line `VERIFY-PROBE-RESULT <json>`.
+
+use std::ffi::{c_char, c_int, c_uint};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::{json, Value};
+
+use super::ffi::{self, c_str_or, c_string, status_name, Api, Callbacks, Component, Sink, State};
+use super::model::{ModelDescription, VarType};
+use super::reference::InputTable;
+use super::Finding;
+
+const RESULT_MARK: &str = "VERIFY-PROBE-RESULT ";
+
+/// The probes, in the order they run, with the rule each reports under.
+pub const PROBES: &[(&str, &str)] = &[
+    ("simulate", "run.sequence"),
+    ("step-before-init", "misuse.step-before-init"),
+    ("wrong-guid", "misuse.wrong-guid"),
+    ("non-positive-step", "misuse.non-positive-step"),
+    ("invalid-value-reference", "misuse.invalid-value-reference"),
+    ("repeat-instantiate", "run.repeat-instantiate"),
+    ("fmu-state", "state.get-set"),
+    ("serialize-state", "state.serialize"),
+];
+
+/// What the parent passes to every probe (`<dir>/probe.json`).
+pub struct Plan {
+    pub start: f64,
+    pub stop: f64,
+    pub step: f64,
+    pub tolerance: Option<f64>,
+    pub input_csv: Option<PathBuf>,
+    pub result_csv: Option<PathBuf>,
+}
+
+impl Plan {
+    fn to_json(&self) -> Value {
+        json!({"start": self.start, "stop": self.stop, "step": self.step, "tolerance": self.tolerance,
+               "input_csv": self.input_csv.as_ref().map(|p| p.display().to_string()),
+               "result_csv": self.result_csv.as_ref().map(|p| p.display().to_string())})
+    }
+    fn from_json(v: &Value) -> Option<Plan> {
+        Some(Plan {
+            start: v["start"].as_f64()?,
+            stop: v["stop"].as_f64()?,
+            step: v["step"].as_f64()?,
+            tolerance: v["tolerance"].as_f64(),
+            input_csv: v["input_csv"].as_str().map(PathBuf::from),
+            result_csv: v["result_csv"].as_str().map(PathBuf::from),
+        })
+    }
+}
+
+pub struct ProbeOutcome {
+    pub findings: Vec<Finding>,
+    pub info: Value,
+    pub seconds: f64,
+}
+
+/// Runs probe `name` in a child process with `plan`, killed after `timeout`.
+pub fn run(name: &str, rule: &str, dir: &Path, plan: &Plan, timeout: Duration) -> ProbeOutcome {
+    let started = Instant::now();
+    let fail = |message: String| ProbeOutcome { findings: vec![Finding::new(rule, format!("probe '{name}'"), message)], info: Value::Null, seconds: started.elapsed().as_secs_f64() };
+    let config = dir.join(format!("probe-{name}.json"));
+    if let Err(e) = std::fs::write(&config, plan.to_json().to_string()) {
+        return fail(format!("cannot write {}: {e}", config.display()));
+    }
+    let exe = match std::env::current_exe() {
+        Ok(e) => e,
+        Err(e) => return fail(format!("cannot locate the rotorfmu executable to re-run: {e}")),
+    };
+    let out_path = dir.join(format!("probe-{name}.stdout"));
+    let err_path = dir.join(format!("probe-{name}.stderr"));
+    let (Ok(out), Ok(err)) = (std::fs::File::create(&out_path), std::fs::File::create(&err_path)) else {
+        return fail(format!("cannot create the probe's output files in {}", dir.display()));
+    };
+    let mut child = match Command::new(exe).arg("__verify-probe").arg(name).arg(dir).stdin(Stdio::null()).stdout(out).stderr(err).spawn() {
+        Ok(c) => c,
+        Err(e) => return fail(format!("cannot start the probe process: {e}")),
+    };
+    let status = loop {
+        match child.try_wait() {
+            Ok(Some(s)) => break Some(s),
+            Ok(None) if started.elapsed() > timeout => {
+                let _ = child.kill();
+                let _ = child.wait();
+                break None;
+            }
+            Ok(None) => std::thread::sleep(Duration::from_millis(5)),
+            Err(e) => return fail(format!("waiting for the probe process: {e}")),
+        }
+    };
+    let seconds = started.elapsed().as_secs_f64();
+    let stdout = read_lossy(&out_path);
+    let stderr = read_lossy(&err_path);
+    let tail = |s: &str| s.lines().rev().take(3).collect::<Vec<_>>().into_iter().rev().collect::<Vec<_>>().join(" | ");
+    let Some(status) = status else {
+        return ProbeOutcome {
+            findings: vec![Finding::new(rule, format!("probe '{name}'"), format!("did not finish within {} s (killed); a call hangs", timeout.as_secs_f64()))],
+            info: Value::Null,
+            seconds,
+        };
+    };
+    if let Some(line) = stdout.lines().rev().find(|l| l.starts_with(RESULT_MARK)) {
+        if let Ok(v) = serde_json::from_str::<Value>(&line[RESULT_MARK.len()..]) {
+            let findings = v["findings"]
+                .as_array()
+                .map(|a| a.iter().map(|f| Finding::new(f["rule"].as_str().unwrap_or(rule), f["location"].as_str().unwrap_or("").to_string(), f["message"].as_str().unwrap_or("").to_string())).collect())
+                .unwrap_or_default();
+            return ProbeOutcome { findings, info: v["info"].clone(), seconds };
+        }
+    }
+    use std::os::unix::process::ExitStatusExt;
+    let how = match status.signal() {
+        Some(sig) => format!("crashed: killed by signal {sig} ({})", signal_name(sig)),
+        None => format!("the probe process ended with {status} before reporting"),
+    };
+    // What the FMU was doing: the probe's progress marks and the FMU's own output.
+    let progress = stdout.lines().filter(|l| l.starts_with("VERIFY-PROBE-STEP ")).last().map(|l| l["VERIFY-PROBE-STEP ".len()..].to_string());
+    let mut message = how;
+    if let Some(p) = progress {
+        message.push_str(&format!(" during {p}"));
+    }
+    if !stderr.trim().is_empty() {
+        message.push_str(&format!("; stderr: {}", tail(&stderr)));
+    }
+    ProbeOutcome { findings: vec![Finding::new(rule, format!("probe '{name}'"), message)], info: Value::Null, seconds }
+}
+
+fn read_lossy(path: &Path) -> String {
+    let mut bytes = Vec::new();
+    if let Ok(mut f) = std::fs::File::open(path) {
+        let _ = f.read_to_end(&mut bytes);
+    }
+    String::from_utf8_lossy(&bytes).into_owned()
+}
+
+fn signal_name(sig: i32) -> &'static str {
+    match sig {
+        4 => "SIGILL",
+        6 => "SIGABRT",
+        7 => "SIGBUS",
+        8 => "SIGFPE",
+        9 => "SIGKILL",
+        11 => "SIGSEGV",
+        _ => "signal",
+    }
+}
+
+// ----- the child side -----
+
+/// `rotorfmu __verify-probe <name> <dir>`: runs one probe and prints its result line.
+pub fn child_main(name: &str, dir: &Path) -> ExitCode {
+    let mut findings = Vec::new();
+    let mut info = json!({});
+    if let Err(f) = child(name, dir, &mut findings, &mut info) {
+        findings.push(f);
+    }
+    let list: Vec<Value> = findings.iter().map(|f| json!({"rule": f.rule, "location": f.location, "message": f.message})).collect();
+    println!("{RESULT_MARK}{}", json!({"findings": list, "info": info}));
+    ExitCode::SUCCESS
+}
+
+fn mark(what: &str) {
+    // Flushed at once so the parent knows where a crash happened.
+    use std::io::Write;
+    println!("VERIFY-PROBE-STEP {what}");
+    let _ = std::io::stdout().flush();
+}
+
+struct Ctx {
+    api: Api,
+    md: ModelDescription,
+    guid: String,
+    resources: String,
+    plan: Plan,
+    /// Outputs read each step: (name, value reference, type).
+    outputs: Vec<(String, u32, VarType)>,
+    rule: &'static str,
+}
+
+struct Instance<'a> {
+    ctx: &'a Ctx,
+    c: Component,
+    sink: Box<Sink>,
+    _callbacks: Box<Callbacks>,
+}
+
+impl Drop for Instance<'_> {
+    fn drop(&mut self) {
+        if let Some(free) = self.ctx.api.fmi2FreeInstance {
+            mark("fmi2FreeInstance");
+            // SAFETY: c came from fmi2Instantiate of this library and is freed once.
+            unsafe { free(self.c) };
+        }
+    }
+}
+
+impl Ctx {
+    fn finding(&self, location: &str, message: String) -> Finding {
+        Finding::new(self.rule, location.to_string(), message)
+    }
+
+    fn need<T: Copy>(&self, f: Option<T>, name: &str) -> Result<T, Finding> {
+        f.ok_or_else(|| self.finding(name, format!("{name} is not exported; probe skipped")))
+    }
+
+    fn instantiate_with(&self, guid: &str) -> Result<Option<Instance<'_>>, Finding> {
+        let instantiate = self.need(self.api.fmi2Instantiate, "fmi2Instantiate")?;
+        let sink = Box::new(Sink::default());
+        let callbacks = Box::new(Callbacks::logging_to(&sink));
+        let name = c_string("verify");
+        let guid = c_string(guid);
+        let resources = c_string(&self.resources);
+        mark("fmi2Instantiate");
+        // SAFETY: valid C strings and callbacks that outlive the instance (boxed, moved into it).
+        let c = unsafe { instantiate(name.as_ptr(), ffi::CO_SIMULATION, guid.as_ptr(), resources.as_ptr(), &*callbacks, 0, 0) };
+        if c.is_null() {
+            return Ok(None);
+        }
+        Ok(Some(Instance { ctx: self, c, sink, _callbacks: callbacks }))
+    }
+
+    fn instantiate(&self) -> Result<Instance<'_>, Finding> {
+        let sink_probe = self.instantiate_with(&self.guid)?;
+        sink_probe.ok_or_else(|| self.finding("fmi2Instantiate", format!("returned NULL for the declared GUID {} and resource location {}", self.guid, self.resources)))
+    }
+
+    fn initialized(&self) -> Result<Instance<'_>, Finding> {
+        let inst = self.instantiate()?;
+        let p = &self.plan;
+        let setup = self.need(self.api.fmi2SetupExperiment, "fmi2SetupExperiment")?;
+        mark("fmi2SetupExperiment");
+        // SAFETY: a live instance.
+        inst.check("fmi2SetupExperiment", unsafe { setup(inst.c, p.tolerance.is_some() as c_int, p.tolerance.unwrap_or(0.0), p.start, 1, p.stop) })?;
+        let enter = self.need(self.api.fmi2EnterInitializationMode, "fmi2EnterInitializationMode")?;
+        mark("fmi2EnterInitializationMode");
+        inst.check("fmi2EnterInitializationMode", unsafe { enter(inst.c) })?;
+        Ok(inst)
+    }
+
+    fn exit_init(&self, inst: &Instance) -> Result<(), Finding> {
+        let exit = self.need(self.api.fmi2ExitInitializationMode, "fmi2ExitInitializationMode")?;
+        mark("fmi2ExitInitializationMode");
+        inst.check("fmi2ExitInitializationMode", unsafe { exit(inst.c) })
+    }
+
+    fn stepping(&self) -> Result<Instance<'_>, Finding> {
+        let inst = self.initialized()?;
+        self.exit_init(&inst)?;
+        Ok(inst)
+    }
+}
+
+impl Instance<'_> {
+    fn log_tail(&self) -> String {
+        self.sink.last().map(|m| format!(" (log: {m})")).unwrap_or_default()
+    }
+
+    fn check(&self, call: &str, status: c_int) -> Result<(), Finding> {
+        if status == ffi::OK || status == ffi::WARNING {
+            Ok(())
+        } else {
+            Err(self.ctx.finding(call, format!("{call} returned {}{}", status_name(status), self.log_tail())))
+        }
+    }
+
+    fn do_step(&self, t: f64, h: f64) -> c_int {
+        match self.ctx.api.fmi2DoStep {
+            // SAFETY: a live instance.
+            Some(f) => unsafe { f(self.c, t, h, 1) },
+            None => ffi::ERROR,
+        }
+    }
+
+    fn step(&self, t: f64, h: f64) -> Result<(), Finding> {
+        let s = self.do_step(t, h);
+        if s == ffi::OK || s == ffi::WARNING {
+            Ok(())
+        } else {
+            Err(self.ctx.finding("fmi2DoStep", format!("fmi2DoStep(t = {t}, h = {h}) returned {}{}", status_name(s), self.log_tail())))
+        }
+    }
+
+    /// All outputs, as f64 (integers and booleans converted).
+    fn outputs(&self) -> Result<Vec<f64>, Finding> {
+        let ctx = self.ctx;
+        let mut values = vec![0.0; ctx.outputs.len()];
+        for t in [VarType::Real, VarType::Integer, VarType::Boolean] {
+            let idx: Vec<usize> = (0..ctx.outputs.len()).filter(|&i| ctx.outputs[i].2 == t || (t == VarType::Integer && ctx.outputs[i].2 == VarType::Enumeration)).collect();
+            if idx.is_empty() {
+                continue;
+            }
+            let vrs: Vec<c_uint> = idx.iter().map(|&i| ctx.outputs[i].1).collect();
+            match t {
+                VarType::Real => {
+                    let get = ctx.need(ctx.api.fmi2GetReal, "fmi2GetReal")?;
+                    let mut v = vec![0.0f64; vrs.len()];
+                    self.check("fmi2GetReal", unsafe { get(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) })?;
+                    for (k, &i) in idx.iter().enumerate() {
+                        values[i] = v[k];
+                    }
+                }
+                _ => {
+                    let get = if t == VarType::Integer { ctx.need(ctx.api.fmi2GetInteger, "fmi2GetInteger")? } else { ctx.need(ctx.api.fmi2GetBoolean, "fmi2GetBoolean")? };
+                    let mut v = vec![0 as c_int; vrs.len()];
+                    self.check(if t == VarType::Integer { "fmi2GetInteger" } else { "fmi2GetBoolean" }, unsafe { get(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) })?;
+                    for (k, &i) in idx.iter().enumerate() {
+                        values[i] = v[k] as f64;
+                    }
+                }
+            }
+        }
+        Ok(values)
+    }
+
+    fn terminate(&self) -> Result<(), Finding> {
+        let f = self.ctx.need(self.ctx.api.fmi2Terminate, "fmi2Terminate")?;
+        mark("fmi2Terminate");
+        self.check("fmi2Terminate", unsafe { f(self.c) })
+    }
+}
+
+fn file_uri(path: &Path) -> String {
+    let mut uri = String::from("file://");
+    for b in path.to_string_lossy().bytes() {
+        if b.is_ascii_alphanumeric() || b"/-._~".contains(&b) {
+            uri.push(b as char);
+        } else {
+            uri.push_str(&format!("%{b:02X}"));
+        }
+    }
+    if !uri.ends_with('/') {
+        uri.push('/');
+    }
+    uri
+}
+
+fn child(name: &str, dir: &Path, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(), Finding> {
+    let rule = PROBES.iter().find(|(n, _)| *n == name).map(|(_, r)| *r).unwrap_or(if name == "reference" { "reference.simulate" } else { "run.sequence" });
+    let fail = |m: String| Finding::new(rule, format!("probe '{name}'"), m);
+    let xml = std::fs::read_to_string(dir.join("modelDescription.xml")).map_err(|e| fail(format!("modelDescription.xml: {e}")))?;
+    let (md, _) = super::model::parse(&xml);
+    let plan_text = std::fs::read_to_string(dir.join(format!("probe-{name}.json"))).map_err(|e| fail(format!("probe configuration: {e}")))?;
+    let plan = serde_json::from_str::<Value>(&plan_text).ok().as_ref().and_then(Plan::from_json).ok_or_else(|| fail("probe configuration unreadable".into()))?;
+    let id = md.model_identifier().unwrap_or("").to_string();
+    let so = dir.join("binaries").join("linux64").join(format!("{id}.so"));
+    mark("loading the binary");
+    let api = Api::load(&so).map_err(fail)?;
+    let outputs = md
+        .variables
+        .iter()
+        .filter(|v| v.causality == "output")
+        .filter_map(|v| Some((v.name.clone(), v.value_reference?, v.var_type.filter(|t| *t != VarType::String)?)))
+        .collect();
+    let ctx = Ctx { api, guid: md.guid().unwrap_or("").to_string(), resources: file_uri(&dir.join("resources")), md, plan, outputs, rule };
+    match name {
+        "simulate" | "reference" => simulate(&ctx, findings, info),
+        "step-before-init" => {
+            let inst = ctx.instantiate()?;
+            mark("fmi2DoStep before initialisation");
+            let s = inst.do_step(ctx.plan.start, ctx.plan.step);
+            expect_rejected(&ctx, findings, "fmi2DoStep before fmi2EnterInitializationMode", s, &inst);
+            Ok(())
+        }
+        "wrong-guid" => {
+            let wrong = if ctx.guid == "{00000000-0000-0000-0000-000000000000}" { "{11111111-1111-1111-1111-111111111111}" } else { "{00000000-0000-0000-0000-000000000000}" };
+            if ctx.instantiate_with(wrong)?.is_some() {
+                findings.push(ctx.finding("fmi2Instantiate", format!("accepted the wrong GUID {wrong} (declared {}); it must return NULL (FMI 2.0, 2.1.5)", ctx.guid)));
+            }
+            Ok(())
+        }
+        "non-positive-step" => {
+            for h in [0.0, -ctx.plan.step] {
+                let inst = ctx.stepping()?;
+                mark(&format!("fmi2DoStep with h = {h}"));
+                let s = inst.do_step(ctx.plan.start, h);
+                expect_rejected(&ctx, findings, &format!("fmi2DoStep(t = {}, h = {h})", ctx.plan.start), s, &inst);
+            }
+            Ok(())
+        }
+        "invalid-value-reference" => {
+            let max_vr = ctx.md.variables.iter().filter_map(|v| v.value_reference).max().unwrap_or(0);
+            let bad: c_uint = max_vr.saturating_add(1000);
+            let get = ctx.need(ctx.api.fmi2GetReal, "fmi2GetReal")?;
+            let set = ctx.need(ctx.api.fmi2SetReal, "fmi2SetReal")?;
+            {
+                let inst = ctx.stepping()?;
+                let mut v = 0.0f64;
+                mark("fmi2GetReal with an undeclared value reference");
+                let s = unsafe { get(inst.c, &bad, 1, &mut v) };
+                expect_rejected(&ctx, findings, &format!("fmi2GetReal(vr = {bad}, undeclared)"), s, &inst);
+            }
+            {
+                let inst = ctx.stepping()?;
+                let v = 1.0f64;
+                mark("fmi2SetReal with an undeclared value reference");
+                let s = unsafe { set(inst.c, &bad, 1, &v) };
+                expect_rejected(&ctx, findings, &format!("fmi2SetReal(vr = {bad}, undeclared)"), s, &inst);
+            }
+            Ok(())
+        }
+        "repeat-instantiate" => {
+            let n = 20;
+            for k in 0..n {
+                let inst = ctx.stepping().map_err(|f| Finding { message: format!("instance {} of {n}: {}", k + 1, f.message), ..f })?;
+                inst.step(ctx.plan.start, ctx.plan.step).map_err(|f| Finding { message: format!("instance {} of {n}: {}", k + 1, f.message), ..f })?;
+                inst.terminate()?;
+            }
+            info["instances"] = json!(n);
+            Ok(())
+        }
+        "fmu-state" | "serialize-state" => state_round_trip(&ctx, name == "serialize-state", findings, info),
+        other => Err(fail(format!("unknown probe '{other}'"))),
+    }
+}
+
+fn expect_rejected(ctx: &Ctx, findings: &mut Vec<Finding>, call: &str, status: c_int, inst: &Instance) {
+    if status != ffi::ERROR && status != ffi::FATAL {
+        findings.push(ctx.finding(call, format!("{call} returned {}; an illegal call must be rejected with fmi2Error (FMI 2.0, 4.2.4){}", status_name(status), inst.log_tail())));
+    }
+}
+
+/// Number of communication steps of the plan.
+fn steps_of(plan: &Plan) -> usize {
+    (((plan.stop - plan.start) / plan.step) - 1e-9).ceil().max(1.0) as usize
+}
+
+/// The standard call sequence (or the reference run with inputs): outputs after every step,
+/// written as CSV when the plan asks for it.
+fn simulate(ctx: &Ctx, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(), Finding> {
+    if !ctx.api.missing.is_empty() {
+        info["missing_symbols"] = json!(ctx.api.missing);
+    }
+    if let Some(f) = ctx.api.fmi2GetTypesPlatform {
+        let p = c_str_or(unsafe { f() }, "(NULL)");
+        if p != "default" {
+            findings.push(Finding::new("run.platform", "fmi2GetTypesPlatform".into(), format!("returned \"{p}\", expected \"default\" (FMI 2.0, 2.1.4)")));
+        }
+    }
+    if let Some(f) = ctx.api.fmi2GetVersion {
+        let v = c_str_or(unsafe { f() }, "(NULL)");
+        if v != "2.0" {
+            findings.push(Finding::new("run.platform", "fmi2GetVersion".into(), format!("returned \"{v}\", expected \"2.0\"")));
+        }
+    }
+    let input = match &ctx.plan.input_csv {
+        None => None,
+        Some(p) => Some(InputTable::load(p, &ctx.md).map_err(|m| ctx.finding("input CSV", m))?),
+    };
+    let variable_step = ctx.md.co_simulation.as_ref().is_some_and(|c| c.flag("canHandleVariableCommunicationStepSize"));
+    let started = Instant::now();
+    let inst = ctx.initialized()?;
+    if let Some(input) = &input {
+        input.apply(&inst_setter(&inst), ctx.plan.start, false).map_err(|m| ctx.finding("input", m))?;
+    }
+    ctx.exit_init(&inst)?;
+    let mut times = vec![ctx.plan.start];
+    let mut rows = vec![inst.outputs()?];
+    let p = &ctx.plan;
+    let mut time = p.start;
+    let mut n_steps = 0usize;
+    mark("fmi2DoStep loop");
+    // fmpy's simulateCS loop: regular points start + n h, shortened to input events when the
+    // FMU can vary its step, the last step ending at the stop time.
+    loop {
+        if time > p.stop || isclose(time, p.stop) {
+            break;
+        }
+        let next_regular = p.start + (n_steps + 1) as f64 * p.step;
+        let mut next = next_regular;
+        let next_event = input.as_ref().map_or(f64::INFINITY, |i| i.next_event(time));
+        if variable_step && next > next_event && !isclose(next, next_event) {
+            next = next_event;
+        }
+        if next > p.stop && !isclose(next, p.stop) {
+            if variable_step {
+                next = p.stop;
+            } else {
+                break;
+            }
+        }
+        if let Some(input) = &input {
+            input.apply(&inst_setter(&inst), time, true).map_err(|m| ctx.finding("input", m))?;
+        }
+        inst.step(time, next - time)?;
+        time = next;
+        let row = inst.outputs()?;
+        if let Some(i) = row.iter().position(|x| !x.is_finite()) {
+            findings.push(Finding::new("run.outputs-finite", format!("output '{}' at t = {time}", ctx.outputs[i].0), format!("value {} is not finite", row[i])));
+            rows.push(row);
+            times.push(time);
+            break;
+        }
+        rows.push(row);
+        times.push(time);
+        if isclose(time, next_regular) {
+            n_steps += 1;
+        }
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    inst.terminate()?;
+    drop(inst);
+    info["steps"] = json!(times.len() - 1);
+    info["final_time"] = json!(time);
+    info["simulation_seconds"] = json!(seconds);
+    info["outputs"] = json!(ctx.outputs.len());
+    if let Some(path) = &ctx.plan.result_csv {
+        let mut text = String::from("time");
+        for (n, _, _) in &ctx.outputs {
+            text.push(',');
+            text.push_str(n);
+        }
+        text.push('\n');
+        for (t, row) in times.iter().zip(&rows) {
+            text.push_str(&format!("{t:?}"));
+            for x in row {
+                text.push_str(&format!(",{x:?}"));
+            }
+            text.push('\n');
+        }
+        std::fs::write(path, text).map_err(|e| ctx.finding("result CSV", format!("{}: {e}", path.display())))?;
+    }
+    Ok(())
+}
+
+/// math.isclose with its defaults (rel_tol 1e-9), as fmpy uses it.
+pub fn isclose(a: f64, b: f64) -> bool {
+    a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
+}
+
+fn inst_setter<'a>(inst: &'a Instance<'a>) -> impl Fn(VarType, &[u32], &[f64]) -> Result<(), String> + 'a {
+    move |t, vrs, values| {
+        let api = &inst.ctx.api;
+        let status = unsafe {
+            match t {
+                VarType::Real => match api.fmi2SetReal {
+                    Some(f) => f(inst.c, vrs.as_ptr(), vrs.len(), values.as_ptr()),
+                    None => return Err("fmi2SetReal is not exported".into()),
+                },
+                VarType::Integer | VarType::Enumeration | VarType::Boolean => {
+                    let ints: Vec<c_int> = values.iter().map(|&x| x as c_int).collect();
+                    let f = if t == VarType::Boolean { api.fmi2SetBoolean } else { api.fmi2SetInteger };
+                    match f {
+                        Some(f) => f(inst.c, vrs.as_ptr(), vrs.len(), ints.as_ptr()),
+                        None => return Err("fmi2SetInteger/Boolean is not exported".into()),
+                    }
+                }
+                VarType::String => return Ok(()),
+            }
+        };
+        if status == ffi::OK || status == ffi::WARNING {
+            Ok(())
+        } else {
+            Err(format!("setting inputs {vrs:?} to {values:?} returned {}{}", status_name(status), inst.log_tail()))
+        }
+    }
+}
+
+/// Get (or serialize) the state halfway, step on, restore, step again: the two continuations
+/// must be identical bit for bit (FMI 2.0, 2.1.8: the state is the complete FMU state).
+fn state_round_trip(ctx: &Ctx, serialize: bool, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(), Finding> {
+    let flag = if serialize { "canSerializeFMUstate" } else { "canGetAndSetFMUstate" };
+    if !ctx.md.co_simulation.as_ref().is_some_and(|c| c.flag(flag)) {
+        info["skipped"] = json!(format!("{flag} is not declared"));
+        return Ok(());
+    }
+    let get_state = ctx.need(ctx.api.fmi2GetFMUstate, "fmi2GetFMUstate")?;
+    let set_state = ctx.need(ctx.api.fmi2SetFMUstate, "fmi2SetFMUstate")?;
+    let free_state = ctx.need(ctx.api.fmi2FreeFMUstate, "fmi2FreeFMUstate")?;
+    let p = &ctx.plan;
+    let total = steps_of(p).min(200);
+    let half = (total / 2).max(1);
+    let inst = ctx.stepping()?;
+    let mut time = p.start;
+    for _ in 0..half {
+        inst.step(time, p.step)?;
+        time += p.step;
+    }
+    let saved_time = time;
+    let mut state: State = std::ptr::null_mut();
+    mark("fmi2GetFMUstate");
+    inst.check("fmi2GetFMUstate", unsafe { get_state(inst.c, &mut state) })?;
+    let mut blob: Vec<c_char> = Vec::new();
+    if serialize {
+        let size_of = ctx.need(ctx.api.fmi2SerializedFMUstateSize, "fmi2SerializedFMUstateSize")?;
+        let ser = ctx.need(ctx.api.fmi2SerializeFMUstate, "fmi2SerializeFMUstate")?;
+        let mut size = 0usize;
+        mark("fmi2SerializedFMUstateSize");
+        inst.check("fmi2SerializedFMUstateSize", unsafe { size_of(inst.c, state, &mut size) })?;
+        blob = vec![0; size];
+        mark("fmi2SerializeFMUstate");
+        inst.check("fmi2SerializeFMUstate", unsafe { ser(inst.c, state, blob.as_mut_ptr(), size) })?;
+        // The state is rebuilt from the bytes only.
+        mark("fmi2FreeFMUstate");
+        inst.check("fmi2FreeFMUstate", unsafe { free_state(inst.c, &mut state) })?;
+        info["serialized_bytes"] = json!(size);
+    }
+    let run_on = |from: f64| -> Result<Vec<Vec<f64>>, Finding> {
+        let mut rows = Vec::new();
+        let mut t = from;
+        for _ in half..total.max(half + 1) {
+            inst.step(t, p.step)?;
+            t += p.step;
+            rows.push(inst.outputs()?);
+        }
+        Ok(rows)
+    };
+    let first = run_on(saved_time)?;
+    if serialize {
+        let de = ctx.need(ctx.api.fmi2DeSerializeFMUstate, "fmi2DeSerializeFMUstate")?;
+        mark("fmi2DeSerializeFMUstate");
+        inst.check("fmi2DeSerializeFMUstate", unsafe { de(inst.c, blob.as_ptr(), blob.len(), &mut state) })?;
+    }
+    mark("fmi2SetFMUstate");
+    inst.check("fmi2SetFMUstate", unsafe { set_state(inst.c, state) })?;
+    let second = run_on(saved_time)?;
+    let _ = unsafe { free_state(inst.c, &mut state) };
+    let rule = if serialize { "state.serialize" } else { "state.get-set" };
+    'outer: for (k, (a, b)) in first.iter().zip(&second).enumerate() {
+        for (i, (x, y)) in a.iter().zip(b).enumerate() {
+            if x.to_bits() != y.to_bits() {
+                findings.push(Finding::new(
+                    rule,
+                    format!("output '{}' at t = {}", ctx.outputs[i].0, saved_time + (k + 1) as f64 * p.step),
+                    format!("after restoring the state of t = {saved_time}, the re-run gives {y:?} instead of {x:?}"),
+                ));
+                break 'outer;
+            }
+        }
+    }
+    if serialize && blob.len() > 1 {
+        // A truncated blob is malformed input: it must be refused, not read past its end.
+        let de = ctx.need(ctx.api.fmi2DeSerializeFMUstate, "fmi2DeSerializeFMUstate")?;
+        let mut s2: State = std::ptr::null_mut();
+        mark("fmi2DeSerializeFMUstate with a truncated blob");
+        let status = unsafe { de(inst.c, blob.as_ptr(), blob.len() / 2, &mut s2) };
+        if status == ffi::OK || status == ffi::WARNING {
+            findings.push(Finding::new(rule, "fmi2DeSerializeFMUstate".into(), format!("accepted a blob truncated to {} of {} bytes", blob.len() / 2, blob.len())));
+            let _ = unsafe { free_state(inst.c, &mut s2) };
+        }
+    }
+    info["steps_compared"] = json!(first.len());
+    inst.terminate()?;
+    Ok(())
+}
