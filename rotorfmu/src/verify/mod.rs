@@ -407,7 +407,9 @@ fn compare_with_reference(ref_dir: &Path, id: &str, o: &Options, dir: &Path, out
                 out.info.insert(
                     "reference".into(),
                     json!({"model": files.model, "signals": checks.len(), "worst_signal": w.name, "outlier_fraction": w.outlier_fraction(),
-                           "max_deviation": w.max_deviation.0, "max_deviation_time": w.max_deviation.1}),
+                           "max_deviation": w.max_deviation.0, "max_deviation_time": w.max_deviation.1,
+                           "per_signal": checks.iter().map(|c| json!({"name": c.name, "outliers": c.outliers, "samples": c.samples,
+                               "max_deviation": c.max_deviation.0})).collect::<Vec<_>>()}),
                 );
             }
             for c in checks.iter().filter(|c| c.outlier_fraction() > 0.1) {

@@ -1,0 +1,293 @@
+//! `rotorfmu verify` end to end: a good FMU of the project and a hand-written C FMU pass;
+//! deliberately broken copies (rewritten archives, C variants compiled here with `cc`) fail
+//! with the rule and the place named, and a non-zero exit; the reference comparison accepts a
+//! closed-form reference and rejects it scaled by 1.5.
+//!
+//! The project FMU is exported here from the worktree's own binary: AMB_FMU_SO (set by
+//! scripts/test), else target/x86_64-unknown-linux-gnu/release/libfmu_amb.so (scripts/build-fmus),
+//! else libfmu_amb.so in target/{release,debug} or beside this test executable.
+
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rotorfmu-verify-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn amb_binary() -> PathBuf {
+    if let Ok(p) = std::env::var("AMB_FMU_SO") {
+        return PathBuf::from(p);
+    }
+    let root = workspace().join("target");
+    let exe_dir = std::env::current_exe().unwrap().parent().unwrap().to_path_buf();
+    let candidates = [root.join("x86_64-unknown-linux-gnu/release/libfmu_amb.so"), root.join("release/libfmu_amb.so"), root.join("debug/libfmu_amb.so"), exe_dir.join("libfmu_amb.so")];
+    candidates.iter().find(|p| p.exists()).cloned().unwrap_or_else(|| {
+        panic!("no libfmu_amb.so: run scripts/build-fmus (or cargo build -p fmu-amb), or set AMB_FMU_SO; looked at {candidates:?}")
+    })
+}
+
+/// amb.fmu of configs/thesis-amb.toml, exported by this worktree's rotorfmu from its binary.
+fn amb_fmu(dir: &Path) -> PathBuf {
+    let out = dir.join("amb.fmu");
+    let o = Command::new(env!("CARGO_BIN_EXE_rotorfmu"))
+        .arg("export")
+        .arg(workspace().join("configs/thesis-amb.toml"))
+        .arg("-o")
+        .arg(&out)
+        .arg("--binary")
+        .arg(amb_binary())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "export failed: {}", String::from_utf8_lossy(&o.stderr));
+    out
+}
+
+fn verify(args: &[&Path]) -> (Output, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_rotorfmu")).arg("verify").args(args).output().unwrap();
+    let text = String::from_utf8_lossy(&o.stdout).into_owned() + &String::from_utf8_lossy(&o.stderr);
+    (o, text)
+}
+
+fn read_entries(fmu: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(fmu).unwrap()).unwrap();
+    (0..zip.len())
+        .map(|i| {
+            let mut e = zip.by_index(i).unwrap();
+            let mut bytes = Vec::new();
+            e.read_to_end(&mut bytes).unwrap();
+            (e.name().unwrap().to_string(), bytes)
+        })
+        .collect()
+}
+
+fn write_entries(fmu: &Path, entries: &[(String, Vec<u8>)]) {
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(fmu).unwrap());
+    for (name, bytes) in entries {
+        zip.start_file(name.as_str(), zip::write::SimpleFileOptions::default()).unwrap();
+        zip.write_all(bytes).unwrap();
+    }
+    zip.finish().unwrap();
+}
+
+/// A copy of `fmu` with modelDescription.xml rewritten by `edit`.
+fn with_xml(fmu: &Path, out: &Path, edit: impl Fn(&str) -> String) -> PathBuf {
+    let mut entries = read_entries(fmu);
+    for (name, bytes) in entries.iter_mut() {
+        if name == "modelDescription.xml" {
+            let edited = edit(std::str::from_utf8(bytes).unwrap());
+            assert_ne!(edited.as_bytes(), &bytes[..], "the edit changed nothing");
+            *bytes = edited.into_bytes();
+        }
+    }
+    write_entries(out, &entries);
+    out.to_path_buf()
+}
+
+fn xml_of(fmu: &Path) -> String {
+    String::from_utf8(read_entries(fmu).into_iter().find(|(n, _)| n == "modelDescription.xml").unwrap().1).unwrap()
+}
+
+/// 1-based index of the variable `name` in ModelVariables.
+fn variable_index(xml: &str, name: &str) -> usize {
+    xml.split("<ScalarVariable ").skip(1).position(|v| v.starts_with(&format!("name=\"{name}\""))).unwrap() + 1
+}
+
+fn assert_fails_with(o: &Output, text: &str, rule: &str, needles: &[&str]) {
+    assert!(!o.status.success(), "verify passed a broken FMU:\n{text}");
+    let line = text.lines().find(|l| l.contains(&format!("FAIL {rule}:")) && needles.iter().all(|n| l.contains(n)));
+    assert!(line.is_some(), "no 'FAIL {rule}' line naming {needles:?}:\n{text}");
+}
+
+/// The hand-written C FMU (tests/data/lag_fmu), compiled with `cc` and the given defines.
+fn lag_fmu(dir: &Path, defines: &[&str]) -> PathBuf {
+    let data = workspace().join("tests/data/lag_fmu");
+    let so = dir.join("lag.so");
+    let o = Command::new("cc").args(["-shared", "-fPIC", "-O1"]).args(defines).arg("-o").arg(&so).arg(data.join("lag.c")).arg("-lm").output().expect("cc not found");
+    assert!(o.status.success(), "cc failed: {}", String::from_utf8_lossy(&o.stderr));
+    let fmu = dir.join("lag.fmu");
+    write_entries(&fmu, &[("modelDescription.xml".into(), std::fs::read(data.join("modelDescription.xml")).unwrap()), ("binaries/linux64/lag.so".into(), std::fs::read(&so).unwrap())]);
+    fmu
+}
+
+#[test]
+fn a_project_fmu_passes_and_the_reports_say_so() {
+    let dir = scratch("good");
+    let fmu = amb_fmu(&dir);
+    let (junit, json) = (dir.join("r.xml"), dir.join("r.json"));
+    let (o, text) = verify(&[&fmu, Path::new("--junit"), &junit, Path::new("--json"), &json]);
+    assert!(o.status.success(), "{text}");
+    assert!(text.contains("PASS: "), "{text}");
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(report["passed"], true);
+    // The standard run went all the way to the DefaultExperiment stop time in its steps.
+    let xml = xml_of(&fmu);
+    let attr = |name: &str| -> f64 {
+        let start = xml.find(&format!("{name}=\"")).unwrap() + name.len() + 2;
+        xml[start..start + xml[start..].find('"').unwrap()].parse().unwrap()
+    };
+    let sim = &report["info"]["probe.simulate"];
+    assert_eq!(sim["final_time"].as_f64().unwrap(), attr("stopTime"));
+    assert_eq!(sim["steps"].as_u64().unwrap(), (attr("stopTime") / attr("stepSize")).round() as u64);
+    // Every rule is a JUnit test case; none failed; the state probes ran (amb declares both).
+    let junit = std::fs::read_to_string(&junit).unwrap();
+    let rules = report["rules"].as_array().unwrap();
+    assert_eq!(junit.matches("<testcase ").count(), rules.len());
+    assert!(junit.contains("failures=\"0\""));
+    for r in rules.iter().filter(|r| r["id"].as_str().unwrap().starts_with("state.")) {
+        assert_eq!(r["status"], "pass", "{r}");
+    }
+    assert!(report["info"]["glibc_newest"].as_str().unwrap().starts_with("GLIBC_2."));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_wrong_guid_fails_instantiate() {
+    let dir = scratch("guid");
+    let good = amb_fmu(&dir);
+    let xml = xml_of(&good);
+    let guid_start = xml.find("guid=\"{").unwrap() + 7;
+    let old: String = xml[guid_start..guid_start + 8].to_string();
+    let broken = with_xml(&good, &dir.join("bad.fmu"), |x| x.replacen(&format!("guid=\"{{{old}"), "guid=\"{deadbeef", 1));
+    let (o, text) = verify(&[&broken]);
+    assert_fails_with(&o, &text, "run.sequence", &["fmi2Instantiate", "returned NULL for the declared GUID {deadbeef"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn an_output_missing_from_model_structure_is_named() {
+    let dir = scratch("outputs");
+    let good = amb_fmu(&dir);
+    let index = variable_index(&xml_of(&good), "Fz");
+    let broken = with_xml(&good, &dir.join("bad.fmu"), |x| {
+        let outputs = x.find("<Outputs>").unwrap();
+        let line = format!("<Unknown index=\"{index}\" dependencies=\"\"/>");
+        let at = outputs + x[outputs..].find(&line).unwrap();
+        format!("{}{}", &x[..at], &x[at + line.len()..])
+    });
+    let (o, text) = verify(&[&broken]);
+    assert_fails_with(&o, &text, "structure.outputs", &[&format!("ModelStructure/Outputs: output variable 'Fz' (index {index}) is not listed")]);
+    // fmpy would refuse the same archive; the dynamic checks still ran and passed.
+    assert!(text.contains("PASS run.sequence"), "{text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn an_illegal_causality_variability_pair_is_named() {
+    let dir = scratch("causality");
+    let good = amb_fmu(&dir);
+    let broken = with_xml(&good, &dir.join("bad.fmu"), |x| {
+        let at = x.find("name=\"s0\"").unwrap();
+        let tail = x[at..].replacen("variability=\"fixed\"", "variability=\"continuous\"", 1);
+        format!("{}{tail}", &x[..at])
+    });
+    let (o, text) = verify(&[&broken]);
+    assert_fails_with(&o, &text, "xml.causality-variability", &["variable 's0'", "causality=\"parameter\" with variability=\"continuous\" is not allowed"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_hand_written_c_fmu_passes() {
+    let dir = scratch("lag");
+    let fmu = lag_fmu(&dir, &[]);
+    let json = dir.join("r.json");
+    let (o, text) = verify(&[&fmu, Path::new("--json"), &json]);
+    assert!(o.status.success(), "{text}");
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(report["info"]["probe.simulate"]["steps"], 100);
+    assert_eq!(report["info"]["probe.simulate"]["outputs"], 3);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_missing_symbol_is_named() {
+    let dir = scratch("symbol");
+    let fmu = lag_fmu(&dir, &["-DOMIT_CANCEL_STEP"]);
+    let (o, text) = verify(&[&fmu]);
+    assert_fails_with(&o, &text, "binary.symbols", &["binaries/linux64/lag.so", "1 of the 34 fmi2 functions are not exported: fmi2CancelStep"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_crash_on_misuse_is_a_finding_and_the_other_probes_still_run() {
+    let dir = scratch("crash");
+    let fmu = lag_fmu(&dir, &["-DCRASH_ON_EARLY_STEP"]);
+    let (o, text) = verify(&[&fmu]);
+    assert_fails_with(&o, &text, "misuse.step-before-init", &["crashed: killed by signal 11 (SIGSEGV)", "fmi2DoStep before initialisation"]);
+    for rule in ["run.sequence", "misuse.wrong-guid", "state.serialize", "run.repeat-instantiate"] {
+        assert!(text.contains(&format!("PASS {rule}\n")), "{rule} did not pass after the crash:\n{text}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn not_an_fmu_is_a_finding_not_a_panic() {
+    let dir = scratch("garbage");
+    let garbage = dir.join("garbage.fmu");
+    std::fs::write(&garbage, b"this is not a zip archive").unwrap();
+    let (o, text) = verify(&[&garbage]);
+    assert_fails_with(&o, &text, "archive.zip", &["not a ZIP archive"]);
+    assert_eq!(o.status.code(), Some(1), "{text}");
+    // A zip without a binary and with broken XML.
+    let broken = dir.join("broken.fmu");
+    write_entries(&broken, &[("modelDescription.xml".into(), b"<fmiModelDescription fmiVersion=\"2.0\"><ModelVariables><ScalarVariable".to_vec())]);
+    let (o, text) = verify(&[&broken]);
+    assert_fails_with(&o, &text, "xml.well-formed", &["not well-formed XML"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Closed form of the lag of lag.c: tau y' = k u - y, u held over each step.
+fn lag_reference(dir: &Path, scale: f64) -> PathBuf {
+    let (k, tau, y0, h) = (2.0, 0.1, 0.5, 0.01);
+    // u = 1 up to t = 0.5, then -1: a time event (the repeated time) in the input CSV.
+    std::fs::write(dir.join("lag_in.csv"), "time,u\n0,1\n0.5,1\n0.5,-1\n1,-1\n").unwrap();
+    std::fs::write(dir.join("lag_ref.opt"), "StartTime, 0.0\nStopTime, 1.0\nStepSize, 0.01\nRelTol, 1e-6\n").unwrap();
+    let mut csv = String::from("\"time\",\"y\"\n");
+    let mut y: f64 = y0;
+    for n in 0..=100 {
+        let t = n as f64 * h;
+        csv.push_str(&format!("{t},{}\n", scale * y));
+        let u = if t < 0.5 - 1e-12 { 1.0 } else { -1.0 };
+        y = k * u + (y - k * u) * (-h / tau).exp();
+    }
+    std::fs::write(dir.join("lag_ref.csv"), csv).unwrap();
+    dir.to_path_buf()
+}
+
+#[test]
+fn the_reference_comparison_accepts_the_closed_form_and_rejects_it_scaled() {
+    let dir = scratch("reference");
+    let fmu = lag_fmu(&dir, &[]);
+    let good = lag_reference(&dir.join("good").tap_mkdir(), 1.0);
+    let json = dir.join("r.json");
+    let (o, text) = verify(&[&fmu, Path::new("--ref"), &good, Path::new("--json"), &json]);
+    assert!(o.status.success(), "{text}");
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let r = &report["info"]["reference"];
+    assert_eq!(r["worst_signal"], "y");
+    assert_eq!(r["outlier_fraction"], 0.0);
+    // The FMU is exact for held inputs: only rounding separates it from the closed form.
+    assert!(r["max_deviation"].as_f64().unwrap() < 1e-12, "{r}");
+    let scaled = lag_reference(&dir.join("scaled").tap_mkdir(), 1.5);
+    let (o, text) = verify(&[&fmu, Path::new("--ref"), &scaled]);
+    assert_fails_with(&o, &text, "reference.band", &["lag_ref.csv: signal 'y'", "outside the band (more than 10 %)"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+trait TapMkdir {
+    fn tap_mkdir(self) -> Self;
+}
+
+impl TapMkdir for PathBuf {
+    fn tap_mkdir(self) -> Self {
+        std::fs::create_dir_all(&self).unwrap();
+        self
+    }
+}
