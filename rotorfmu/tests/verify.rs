@@ -291,3 +291,35 @@ impl TapMkdir for PathBuf {
         self
     }
 }
+
+#[test]
+fn the_bearing_matches_its_committed_regression_reference() {
+    // tests/regression/amb: written by scripts/make_reference.py with fmpy's simulate_fmu.
+    let dir = scratch("regression");
+    let fmu = amb_fmu(&dir);
+    let json = dir.join("r.json");
+    let (o, text) = verify(&[&fmu, Path::new("--ref"), &workspace().join("tests/regression/amb"), Path::new("--json"), &json]);
+    assert!(o.status.success(), "{text}");
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let r = &report["info"]["reference"];
+    assert_eq!(r["signals"], 2, "{r}");
+    // Same inputs and communication points as fmpy: its numbers to rounding (exactly, for the
+    // binary the data was made with; a debug build may differ in the last bits of ~500 N).
+    assert!(r["max_deviation"].as_f64().unwrap() < 1e-6, "{r}");
+    // The same data with the forces scaled by 1.5 is far outside the band.
+    let scaled = dir.join("scaled").tap_mkdir();
+    for f in ["amb_in.csv", "amb_ref.opt"] {
+        std::fs::copy(workspace().join("tests/regression/amb").join(f), scaled.join(f)).unwrap();
+    }
+    let text_ref = std::fs::read_to_string(workspace().join("tests/regression/amb/amb_ref.csv")).unwrap();
+    let mut lines = text_ref.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    for l in lines {
+        let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+        out.push_str(&format!("{},{},{}\n", f[0], 1.5 * f[1], 1.5 * f[2]));
+    }
+    std::fs::write(scaled.join("amb_ref.csv"), out).unwrap();
+    let (o, text) = verify(&[&fmu, Path::new("--ref"), &scaled]);
+    assert_fails_with(&o, &text, "reference.band", &["amb_ref.csv: signal 'Fz'", "outside the band"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
