@@ -329,8 +329,17 @@ fn static_and_dynamic(o: &Options, dir: &Path, out: &mut Outcome) -> Result<(), 
     let step = o.step_size.or(num(&de.step_size).filter(|&h| h > 0.0)).unwrap_or((stop - start) / 1000.0);
     out.info.insert("experiment".into(), json!({"start": start, "stop": stop, "step": step}));
     let plan = || probe::Plan { start, stop, step, tolerance: None, input_csv: None, result_csv: None };
+    let mut cannot_instantiate = false;
     for (name, rule) in probe::PROBES {
+        // Without an instance the other probes would all repeat the same finding.
+        if cannot_instantiate && *name != "wrong-guid" {
+            out.skipped.push((rule.to_string(), "fmi2Instantiate failed in run.sequence".into()));
+            continue;
+        }
         let outcome = probe::run(name, rule, dir, &plan(), o.timeout);
+        if *name == "simulate" {
+            cannot_instantiate = outcome.findings.iter().any(|f| f.location == "fmi2Instantiate");
+        }
         out.seconds.push((rule.to_string(), outcome.seconds));
         out.ran.push(rule.to_string());
         if *name == "simulate" {
