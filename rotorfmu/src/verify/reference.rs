@@ -324,3 +324,37 @@ pub fn validate_result(result: &Table, reference: &Table, t_start: f64, t_stop: 
     }
     Ok(checks)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_band_is_ten_percent_of_the_range_around_the_local_extrema() {
+        // Reference: a ramp 0..10 over [0, 1]; band width w = 1 plus the 21-point window.
+        let t: Vec<f64> = (0..=100).map(|i| i as f64 / 100.0).collect();
+        let y: Vec<f64> = t.iter().map(|x| 10.0 * x).collect();
+        let inside: Vec<f64> = y.iter().map(|v| v + 0.9).collect();
+        assert_eq!(validate_signal("y", &t, &inside, &t, &y, 0.0, 1.0).outliers, 0);
+        let outside: Vec<f64> = y.iter().map(|v| v + 1.3).collect();
+        // +1.3 is inside only where the window's max (about 0.1 above) covers it: nowhere here.
+        assert_eq!(validate_signal("y", &t, &outside, &t, &y, 0.0, 1.0).outliers, 101);
+        // A constant zero reference: the band is +-0.5.
+        let zero = vec![0.0; t.len()];
+        let small: Vec<f64> = t.iter().map(|_| 0.4).collect();
+        assert_eq!(validate_signal("y", &t, &small, &t, &zero, 0.0, 1.0).outliers, 0);
+        // Samples outside [t_start, t_stop] are not counted but are in the denominator.
+        let c = validate_signal("y", &t, &outside, &t, &y, 0.0, 0.5);
+        assert_eq!((c.outliers, c.samples), (51, 101));
+    }
+
+    #[test]
+    fn interp_is_numpys() {
+        let xp = [0.0, 1.0, 1.0, 2.0];
+        let fp = [0.0, 1.0, 5.0, 6.0];
+        assert_eq!(interp(-1.0, &xp, &fp), 0.0);
+        assert_eq!(interp(0.5, &xp, &fp), 0.5);
+        assert_eq!(interp(3.0, &xp, &fp), 6.0);
+        assert_eq!(interp(1.5, &xp, &fp), 5.5);
+    }
+}

@@ -520,3 +520,29 @@ fn model_structure(md: &ModelDescription, f: &mut Vec<Finding>) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn structured_names_follow_the_grammar_of_2_2_9() {
+        for good in ["x", "_a1", "a.b.c", "a[1]", "a[1,2].b[3]", "der(x)", "der(a.b,2)", "'quoted name'", "'it\\'s'", "rotor.'s 1'[2]"] {
+            assert!(structured_name(good).is_ok(), "{good}: {:?}", structured_name(good));
+        }
+        for bad in ["", "1x", "a b", "a.", "a[]", "a[1", "der(x", "der(x,)", "''", "'unterminated", "a..b", "a[-1]"] {
+            assert!(structured_name(bad).is_err(), "{bad} accepted");
+        }
+    }
+
+    #[test]
+    fn the_causality_variability_and_initial_tables() {
+        assert!(legal_combination("parameter", "fixed") && legal_combination("parameter", "tunable"));
+        assert!(!legal_combination("parameter", "continuous") && !legal_combination("input", "fixed") && !legal_combination("independent", "discrete"));
+        assert!(legal_combination("output", "constant") && !legal_combination("input", "constant"));
+        assert_eq!(allowed_initial("parameter", "fixed"), &["exact"]);
+        assert_eq!(allowed_initial("input", "continuous"), &[] as &[&str]);
+        assert!(allowed_initial("output", "continuous").contains(&"exact"));
+        assert!(!allowed_initial("calculatedParameter", "fixed").contains(&"exact"));
+    }
+}
