@@ -63,6 +63,7 @@ pub const RULES: &[(&str, &str)] = &[
     ("run.sequence", "instantiate with the declared GUID and resource URI, setup, initialise, step to the stop time, get all outputs each step, terminate, free (FMI 2.0, 4.2.4)"),
     ("run.outputs-finite", "every Real/Integer/Boolean output is finite after every step"),
     ("run.repeat-instantiate", "20 instances in turn: instantiate, initialise, step, terminate, free"),
+    ("run.two-instances", "unless canBeInstantiatedOnlyOncePerProcess: two instances alive at once, stepped in turn, give identical outputs (FMI 2.0, 2.1.5)"),
     ("misuse.step-before-init", "fmi2DoStep before initialisation is rejected with fmi2Error, no crash (FMI 2.0, 4.2.4)"),
     ("misuse.wrong-guid", "fmi2Instantiate with a wrong GUID returns NULL (FMI 2.0, 2.1.5)"),
     ("misuse.non-positive-step", "fmi2DoStep with h = 0 and h < 0 is rejected with fmi2Error (FMI 2.0, 4.2.2)"),

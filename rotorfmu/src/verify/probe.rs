@@ -25,6 +25,7 @@ pub const PROBES: &[(&str, &str)] = &[
     ("non-positive-step", "misuse.non-positive-step"),
     ("invalid-value-reference", "misuse.invalid-value-reference"),
     ("repeat-instantiate", "run.repeat-instantiate"),
+    ("two-instances", "run.two-instances"),
     ("fmu-state", "state.get-set"),
     ("serialize-state", "state.serialize"),
 ];
@@ -414,6 +415,32 @@ fn child(name: &str, dir: &Path, findings: &mut Vec<Finding>, info: &mut Value) 
                 inst.terminate()?;
             }
             info["instances"] = json!(n);
+            Ok(())
+        }
+        "two-instances" => {
+            if ctx.md.co_simulation.as_ref().is_some_and(|c| c.flag("canBeInstantiatedOnlyOncePerProcess")) {
+                info["skipped"] = json!("canBeInstantiatedOnlyOncePerProcess is declared");
+                return Ok(());
+            }
+            // Two live instances stepped in turn must not see each other (no shared state).
+            let a = ctx.stepping()?;
+            let b = ctx.stepping()?;
+            let mut t = ctx.plan.start;
+            let n = steps_of(&ctx.plan).min(200);
+            for k in 0..n {
+                a.step(t, ctx.plan.step)?;
+                b.step(t, ctx.plan.step)?;
+                t += ctx.plan.step;
+                let (ya, yb) = (a.outputs()?, b.outputs()?);
+                if let Some(i) = (0..ya.len()).find(|&i| ya[i].to_bits() != yb[i].to_bits()) {
+                    findings.push(ctx.finding(
+                        &format!("output '{}' at step {}", ctx.outputs[i].0, k + 1),
+                        format!("two instances stepped in turn differ: {:?} and {:?}", ya[i], yb[i]),
+                    ));
+                    break;
+                }
+            }
+            info["steps_compared"] = json!(n);
             Ok(())
         }
         "fmu-state" | "serialize-state" => state_round_trip(&ctx, name == "serialize-state", findings, info),
