@@ -96,7 +96,11 @@ macro_rules! api {
             pub fn load(path: &Path) -> Result<Api, String> {
                 // SAFETY: loading the FMU runs its initialisers; that is what every master does,
                 // and it happens in a probe child process so a crash is contained.
-                let lib = unsafe { libloading::Library::new(path) }.map_err(|e| format!("cannot load {}: {e}", path.display()))?;
+                let lib = unsafe { libloading::Library::new(path) }.map_err(|e| {
+                    // libloading puts dlerror()'s text (the missing symbol or library) in the source.
+                    let why = std::error::Error::source(&e).map(|s| format!(": {s}")).unwrap_or_default();
+                    format!("cannot load {}: {e}{why}", path.display())
+                })?;
                 let mut missing = Vec::new();
                 $(
                     // SAFETY: the FMI 2.0 header gives these signatures.

@@ -330,16 +330,22 @@ fn static_and_dynamic(o: &Options, dir: &Path, out: &mut Outcome) -> Result<(), 
     let step = o.step_size.or(num(&de.step_size).filter(|&h| h > 0.0)).unwrap_or((stop - start) / 1000.0);
     out.info.insert("experiment".into(), json!({"start": start, "stop": stop, "step": step}));
     let plan = || probe::Plan { start, stop, step, tolerance: None, input_csv: None, result_csv: None };
-    let mut cannot_instantiate = false;
+    // Without a loadable binary or an instance the other probes would all repeat one finding.
+    let mut blocked: Option<(&str, bool)> = None;
     for (name, rule) in probe::PROBES {
-        // Without an instance the other probes would all repeat the same finding.
-        if cannot_instantiate && *name != "wrong-guid" {
-            out.skipped.push((rule.to_string(), "fmi2Instantiate failed in run.sequence".into()));
-            continue;
+        if let Some((why, allows_wrong_guid)) = blocked {
+            if !(allows_wrong_guid && *name == "wrong-guid") {
+                out.skipped.push((rule.to_string(), why.to_string()));
+                continue;
+            }
         }
         let outcome = probe::run(name, rule, dir, &plan(), o.timeout);
         if *name == "simulate" {
-            cannot_instantiate = outcome.findings.iter().any(|f| f.location == "fmi2Instantiate");
+            if outcome.findings.iter().any(|f| f.message.starts_with("cannot load ")) {
+                blocked = Some(("the binary cannot be loaded (run.sequence)", false));
+            } else if outcome.findings.iter().any(|f| f.location == "fmi2Instantiate") {
+                blocked = Some(("fmi2Instantiate failed in run.sequence", true));
+            }
         }
         out.seconds.push((rule.to_string(), outcome.seconds));
         out.ran.push(rule.to_string());
