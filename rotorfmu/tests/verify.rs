@@ -1,7 +1,7 @@
 //! `rotorfmu verify` end to end: a good FMU of the project and a hand-written C FMU pass;
 //! deliberately broken copies (rewritten archives, C variants compiled here with `cc`) fail
 //! with the rule and the place named, and a non-zero exit; the reference comparison accepts a
-//! closed-form reference and rejects it scaled by 1.5.
+//! closed-form reference and rejects it scaled by 1.5; a hanging call is killed after --timeout.
 //!
 //! The project FMU is exported here from the worktree's own binary: AMB_FMU_SO (set by
 //! scripts/test), else target/x86_64-unknown-linux-gnu/release/libfmu_amb.so (scripts/build-fmus),
@@ -321,5 +321,17 @@ fn the_bearing_matches_its_committed_regression_reference() {
     std::fs::write(scaled.join("amb_ref.csv"), out).unwrap();
     let (o, text) = verify(&[&fmu, Path::new("--ref"), &scaled]);
     assert_fails_with(&o, &text, "reference.band", &["amb_ref.csv: signal 'Fz'", "outside the band"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_hanging_call_is_killed_after_the_timeout() {
+    let dir = scratch("hang");
+    let fmu = lag_fmu(&dir, &["-DHANG_ON_NEGATIVE_STEP"]);
+    let started = std::time::Instant::now();
+    let (o, text) = verify(&[&fmu, Path::new("--timeout"), Path::new("2")]);
+    assert_fails_with(&o, &text, "misuse.non-positive-step", &["did not finish within 2 s (killed)"]);
+    assert!(started.elapsed().as_secs_f64() < 30.0, "{text}");
+    assert!(text.contains("PASS misuse.invalid-value-reference\n"), "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

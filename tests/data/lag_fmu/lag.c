@@ -5,6 +5,7 @@
  * rotorfmu/tests/verify.rs). Compile-time switches build deliberately broken variants:
  *   -DOMIT_CANCEL_STEP     leaves out fmi2CancelStep (a missing symbol)
  *   -DCRASH_ON_EARLY_STEP  dereferences NULL when fmi2DoStep comes before initialisation
+ *   -DHANG_ON_NEGATIVE_STEP loops forever in fmi2DoStep with h < 0
  * The FMI 2.0 types are declared here (fmi2TypesPlatform.h / fmi2FunctionTypes.h). */
 #include <math.h>
 #include <stdlib.h>
@@ -239,6 +240,11 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
     }
 #endif
     if (m->state != STEP_COMPLETE) return refuse(m, "fmi2DoStep: illegal call");
+#ifdef HANG_ON_NEGATIVE_STEP
+    while (h < 0) {
+        __asm__ volatile("");
+    }
+#endif
     if (!(h > 0)) return refuse(m, "fmi2DoStep: the step size must be > 0");
     if (fabs(t - m->v.time) > 1e-9 * (1 + fabs(t))) return refuse(m, "fmi2DoStep: wrong communication point");
     double *r = m->v.real;
