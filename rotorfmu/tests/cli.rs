@@ -64,12 +64,17 @@ fn bad_descriptions_name_file_field_and_value_and_write_nothing() {
     }
 }
 
-/// `cargo test` builds the cdylib into the same `deps/` folder as this test executable (it
-/// does not refresh `target/debug/libfmu_amb.so`).
+/// `cargo test --workspace` builds the cdylib into the same `deps/` folder as this test
+/// executable (it does not refresh `target/debug/libfmu_amb.so`); `cargo test -p rotorfmu`
+/// does not build it, so scripts/build-fmus' binary is the fallback.
 fn fmu_beside_test_executable() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let path = exe.parent().unwrap().join("libfmu_amb.so");
-    assert!(path.exists(), "{} not built: run `cargo test --workspace` or set AMB_FMU_SO", path.display());
+    let built = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/x86_64-unknown-linux-gnu/release/libfmu_amb.so");
+    if !path.exists() && built.exists() {
+        return built;
+    }
+    assert!(path.exists(), "{} not built: run `cargo test --workspace` or scripts/build-fmus, or set AMB_FMU_SO", path.display());
     path
 }
 
