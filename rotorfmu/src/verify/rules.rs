@@ -208,7 +208,10 @@ fn allowed_initial(causality: &str, variability: &str) -> &'static [&'static str
         ("output" | "local", "constant") | ("parameter", _) => &["exact"],
         ("calculatedParameter" | "local", "fixed" | "tunable") => &["calculated", "approx"],
         ("output" | "local", _) => &["calculated", "exact", "approx"],
-        // Inputs (D) and the independent variable (F): no initial attribute.
+        // Inputs (D): the table gives no initial; "exact", what their start value means, is
+        // tolerated as fmpy and FMI 3.0 do, so such FMUs are not failed on a reading.
+        ("input", _) => &["exact"],
+        // The independent variable (F): no initial attribute.
         _ => &[],
     }
 }
@@ -541,7 +544,8 @@ mod tests {
         assert!(!legal_combination("parameter", "continuous") && !legal_combination("input", "fixed") && !legal_combination("independent", "discrete"));
         assert!(legal_combination("output", "constant") && !legal_combination("input", "constant"));
         assert_eq!(allowed_initial("parameter", "fixed"), &["exact"]);
-        assert_eq!(allowed_initial("input", "continuous"), &[] as &[&str]);
+        assert_eq!(allowed_initial("input", "continuous"), &["exact"]);
+        assert_eq!(allowed_initial("independent", "continuous"), &[] as &[&str]);
         assert!(allowed_initial("output", "continuous").contains(&"exact"));
         assert!(!allowed_initial("calculatedParameter", "fixed").contains(&"exact"));
     }
