@@ -492,10 +492,10 @@ fn model_structure(md: &ModelDescription, f: &mut Vec<Finding>) {
                 match d.parse::<usize>() {
                     Ok(k) if k >= 1 && k <= n => {
                         let v = &md.variables[k - 1];
-                        let known = match list {
-                            "InitialUnknowns" => v.causality == "input" || v.effective_initial() == Some("exact") || states.contains(&k),
-                            _ => v.causality == "input" || states.contains(&k),
-                        };
+                        // The knowns of 2.2.8: inputs, states and the independent variable;
+                        // in Initialization Mode also everything with initial="exact".
+                        let always = v.causality == "input" || v.causality == "independent" || states.contains(&k);
+                        let known = always || (list == "InitialUnknowns" && v.effective_initial() == Some("exact"));
                         if !known {
                             f.push(Finding::new(
                                 "structure.dependencies",
