@@ -335,3 +335,13 @@ fn a_hanging_call_is_killed_after_the_timeout() {
     assert!(text.contains("PASS misuse.invalid-value-reference\n"), "{text}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn usage_errors_exit_with_2() {
+    let (o, text) = verify(&[]);
+    assert_eq!(o.status.code(), Some(2), "{text}");
+    assert!(text.contains("rotorfmu verify <model.fmu>"), "{text}");
+    let (o, text) = verify(&[Path::new("x.fmu"), Path::new("--colour")]);
+    assert_eq!(o.status.code(), Some(2), "{text}");
+    assert!(text.contains("unknown option '--colour'"), "{text}");
+}

@@ -194,9 +194,9 @@ pub fn parse(text: &str) -> (ModelDescription, Vec<Finding>) {
             Event::Eof => break,
             _ => continue,
         };
-        // buffer_position before the read points at the '<' of this element (after whitespace
-        // the reader skipped is accounted for by counting from the previous event's end).
-        let line = line_of(text, position) + text[(position as usize).min(text.len())..].chars().take_while(|c| c.is_whitespace()).filter(|&c| c == '\n').count();
+        // The position before the read is the element's '<': whitespace between elements is a
+        // Text event of its own (the reader does not trim).
+        let line = line_of(text, position);
         let name = element.name().as_ref().to_owned();
         let attrs = attributes(&element, &mut findings, line);
         let parent = path.last().map(String::as_str).unwrap_or("");

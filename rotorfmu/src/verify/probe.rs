@@ -229,8 +229,7 @@ impl Ctx {
     }
 
     fn instantiate(&self) -> Result<Instance<'_>, Finding> {
-        let sink_probe = self.instantiate_with(&self.guid)?;
-        sink_probe.ok_or_else(|| self.finding("fmi2Instantiate", format!("returned NULL for the declared GUID {} and resource location {}", self.guid, self.resources)))
+        self.instantiate_with(&self.guid)?.ok_or_else(|| self.finding("fmi2Instantiate", format!("returned NULL for the declared GUID {} and resource location {}", self.guid, self.resources)))
     }
 
     fn initialized(&self) -> Result<Instance<'_>, Finding> {
