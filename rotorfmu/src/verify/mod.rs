@@ -87,8 +87,8 @@ pub struct Options {
     pub keep: bool,
 }
 
-pub const USAGE: &str = "\
-  rotorfmu verify <model.fmu> [--ref DIR] [--junit FILE] [--json FILE] [--timeout SECONDS]
+// No line continuation before the first line: it would eat its indentation.
+pub const USAGE: &str = "  rotorfmu verify <model.fmu> [--ref DIR] [--junit FILE] [--json FILE] [--timeout SECONDS]
            [--stop-time T] [--step-size H] [--max-glibc 2.17] [--keep]
       Regression test of any FMI 2.0 Co-Simulation FMU (docs/VERIFY.md): the archive and
       modelDescription.xml against the FMI 2.0 rules, the 34 fmi2 symbols and GLIBC versions of
