@@ -73,6 +73,10 @@ impl Sdp {
         first
     }
 
+    pub fn variable_count(&self) -> usize {
+        self.variables
+    }
+
     pub fn add_symmetric(&mut self, order: usize) -> SymmetricVariable {
         let first = self.add_variables(order * (order + 1) / 2);
         SymmetricVariable { first, order }
