@@ -369,8 +369,14 @@ pub fn disturbance_to_sensors(closed: &StateSpace, sensors: usize) -> StateSpace
 /// `omega_cut k_s ~ 1e10`); the rank tests of the synthesis are relative to `|A|`, and they
 /// misjudged detectable modes before this. Input-output behaviour is unchanged.
 pub fn balance_states(sys: &StateSpace) -> StateSpace {
-    let n = sys.order();
-    let mut a = sys.a.clone();
+    scale_states(sys, &balancing_scaling(&sys.a))
+}
+
+/// The diagonal `T` (powers of 2) of Osborne's iteration on `a` ([`balance_states`]). Systems
+/// that must stay in common coordinates (the vertices of a polytopic plant) share one `T`.
+pub fn balancing_scaling(a: &Mat<f64>) -> Vec<f64> {
+    let n = a.nrows();
+    let mut a = a.clone();
     let mut tvec = vec![1.0f64; n];
     for _sweep in 0..100 {
         let mut converged = true;
@@ -405,7 +411,14 @@ pub fn balance_states(sys: &StateSpace) -> StateSpace {
             break;
         }
     }
-    let b = Mat::<f64>::from_fn(n, sys.inputs(), |r, c| sys.b[(r, c)] / tvec[r]);
-    let c = Mat::<f64>::from_fn(sys.outputs(), n, |r, k| sys.c[(r, k)] * tvec[k]);
+    tvec
+}
+
+/// `sys` in the state coordinates `x = T x~`, `T = diag(t)`.
+pub fn scale_states(sys: &StateSpace, t: &[f64]) -> StateSpace {
+    let n = sys.order();
+    let a = Mat::<f64>::from_fn(n, n, |r, c| sys.a[(r, c)] * t[c] / t[r]);
+    let b = Mat::<f64>::from_fn(n, sys.inputs(), |r, c| sys.b[(r, c)] / t[r]);
+    let c = Mat::<f64>::from_fn(sys.outputs(), n, |r, k| sys.c[(r, k)] * t[k]);
     StateSpace { a, b, c, d: sys.d.clone(), sample_time: sys.sample_time }
 }
