@@ -66,7 +66,7 @@ pub fn care_residual(a: &Mat<f64>, g: &Quadratic, q: &Mat<f64>, x: &Mat<f64>) ->
 /// Matrix sign function by the scaled Newton iteration `Z <- (Z/c + c Z^-1)/2`,
 /// `c = |det Z|^(1/n)`. Fails when `Z` becomes singular or the iteration does not settle, which
 /// is what eigenvalues on (or numerically at) the imaginary axis do.
-fn matrix_sign(m: &Mat<f64>, what: &str) -> Result<Mat<f64>, String> {
+pub(crate) fn matrix_sign(m: &Mat<f64>, what: &str) -> Result<Mat<f64>, String> {
     let n = m.nrows();
     let mut z = m.clone();
     let mut scaling = true;
