@@ -11,6 +11,7 @@ pub mod descfile;
 pub mod description;
 pub mod ffi;
 pub mod instance;
+pub mod master;
 pub mod resource;
 pub mod snapshot;
 pub mod units;

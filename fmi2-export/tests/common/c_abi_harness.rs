@@ -4,8 +4,7 @@
 // cdylib beside the test executable, e.g. "libfmu_amb.so") and INSTANCE_NAME, and imports
 // std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString}, std::path::PathBuf, std::sync::Mutex.
 
-type Component = *mut c_void;
-type State = *mut c_void;
+use fmi2_export::master::{Callbacks, Component, State};
 const OK: c_int = 0;
 #[allow(dead_code)]
 const DISCARD: c_int = 2;
@@ -34,15 +33,6 @@ unsafe extern "C" fn logger(env: *mut c_void, _name: *const c_char, status: c_in
     // Kept raw: the FMU escapes '%' as "%%" for printf-style masters.
     let message = CStr::from_ptr(message).to_string_lossy().into_owned();
     sink.messages.lock().unwrap().push((status, category, message));
-}
-
-#[repr(C)]
-struct Callbacks {
-    logger: *const c_void,
-    allocate: *const c_void,
-    free: *const c_void,
-    step_finished: *const c_void,
-    env: *mut c_void,
 }
 
 /// Callbacks whose logger writes into `sink` (passed as componentEnvironment).
@@ -75,44 +65,10 @@ macro_rules! api {
     };
 }
 
-api! {
-    fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
-    fmi2GetVersion: unsafe extern "C" fn() -> *const c_char,
-    fmi2SetDebugLogging: unsafe extern "C" fn(Component, c_int, usize, *const *const c_char) -> c_int,
-    fmi2Instantiate: unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Callbacks, c_int, c_int) -> Component,
-    fmi2FreeInstance: unsafe extern "C" fn(Component),
-    fmi2SetupExperiment: unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> c_int,
-    fmi2EnterInitializationMode: unsafe extern "C" fn(Component) -> c_int,
-    fmi2ExitInitializationMode: unsafe extern "C" fn(Component) -> c_int,
-    fmi2Terminate: unsafe extern "C" fn(Component) -> c_int,
-    fmi2Reset: unsafe extern "C" fn(Component) -> c_int,
-    fmi2GetReal: unsafe extern "C" fn(Component, *const c_uint, usize, *mut f64) -> c_int,
-    fmi2GetInteger: unsafe extern "C" fn(Component, *const c_uint, usize, *mut c_int) -> c_int,
-    fmi2GetBoolean: unsafe extern "C" fn(Component, *const c_uint, usize, *mut c_int) -> c_int,
-    fmi2GetString: unsafe extern "C" fn(Component, *const c_uint, usize, *mut *const c_char) -> c_int,
-    fmi2SetReal: unsafe extern "C" fn(Component, *const c_uint, usize, *const f64) -> c_int,
-    fmi2SetInteger: unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int) -> c_int,
-    fmi2SetBoolean: unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int) -> c_int,
-    fmi2SetString: unsafe extern "C" fn(Component, *const c_uint, usize, *const *const c_char) -> c_int,
-    fmi2GetFMUstate: unsafe extern "C" fn(Component, *mut State) -> c_int,
-    fmi2SetFMUstate: unsafe extern "C" fn(Component, State) -> c_int,
-    fmi2FreeFMUstate: unsafe extern "C" fn(Component, *mut State) -> c_int,
-    fmi2SerializedFMUstateSize: unsafe extern "C" fn(Component, State, *mut usize) -> c_int,
-    fmi2SerializeFMUstate: unsafe extern "C" fn(Component, State, *mut c_char, usize) -> c_int,
-    fmi2DeSerializeFMUstate: unsafe extern "C" fn(Component, *const c_char, usize, *mut State) -> c_int,
-    fmi2GetDirectionalDerivative: unsafe extern "C" fn(Component, *const c_uint, usize, *const c_uint, usize, *const f64, *mut f64) -> c_int,
-    fmi2SetRealInputDerivatives: unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int, *const f64) -> c_int,
-    fmi2GetRealOutputDerivatives: unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int, *mut f64) -> c_int,
-    fmi2DoStep: unsafe extern "C" fn(Component, f64, f64, c_int) -> c_int,
-    fmi2CancelStep: unsafe extern "C" fn(Component) -> c_int,
-    fmi2GetStatus: unsafe extern "C" fn(Component, c_int, *mut c_int) -> c_int,
-    fmi2GetRealStatus: unsafe extern "C" fn(Component, c_int, *mut f64) -> c_int,
-    fmi2GetIntegerStatus: unsafe extern "C" fn(Component, c_int, *mut c_int) -> c_int,
-    fmi2GetBooleanStatus: unsafe extern "C" fn(Component, c_int, *mut c_int) -> c_int,
-    fmi2GetStringStatus: unsafe extern "C" fn(Component, c_int, *mut *const c_char) -> c_int,
+fmi2_export::with_fmi2_functions!(api,
     rotorfmu_describe: unsafe extern "C" fn(*const c_char, c_int, *mut *mut c_char) -> c_int,
     rotorfmu_free_string: unsafe extern "C" fn(*mut c_char),
-}
+);
 
 fn library_path() -> PathBuf {
     if let Ok(p) = std::env::var(LIBRARY_VAR) {

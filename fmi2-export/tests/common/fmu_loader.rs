@@ -9,14 +9,7 @@
 use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
 use std::path::{Path, PathBuf};
 
-#[repr(C)]
-pub struct Callbacks {
-    logger: *const c_void,
-    allocate: *const c_void,
-    free: *const c_void,
-    step_finished: *const c_void,
-    env: *mut c_void,
-}
+pub use fmi2_export::master::Callbacks;
 
 type Simple = unsafe extern "C" fn(*mut c_void) -> c_int;
 

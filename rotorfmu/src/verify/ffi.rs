@@ -1,11 +1,10 @@
 //! The FMI 2.0 C API, loaded symbol by symbol (a missing one is reported, not fatal).
 
 use std::cell::RefCell;
-use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::Path;
 
-pub type Component = *mut c_void;
-pub type State = *mut c_void;
+pub use fmi2_export::master::{Callbacks, Component, State};
 
 pub const OK: c_int = 0;
 pub const WARNING: c_int = 1;
@@ -65,24 +64,14 @@ unsafe extern "C" fn release(p: *mut c_void) {
     free(p)
 }
 
-#[repr(C)]
-pub struct Callbacks {
-    logger: *const c_void,
-    allocate: *const c_void,
-    free: *const c_void,
-    step_finished: *const c_void,
-    env: *mut c_void,
-}
-
-impl Callbacks {
-    pub fn logging_to(sink: &Sink) -> Callbacks {
-        Callbacks {
-            logger: logger as *const c_void,
-            allocate: allocate as *const c_void,
-            free: release as *const c_void,
-            step_finished: std::ptr::null(),
-            env: sink as *const Sink as *mut c_void,
-        }
+/// Callbacks whose logger writes into `sink` (passed as componentEnvironment), with calloc/free.
+pub fn callbacks_logging_to(sink: &Sink) -> Callbacks {
+    Callbacks {
+        logger: logger as *const c_void,
+        allocate: allocate as *const c_void,
+        free: release as *const c_void,
+        step_finished: std::ptr::null(),
+        env: sink as *const Sink as *mut c_void,
     }
 }
 
@@ -90,6 +79,8 @@ impl Callbacks {
 macro_rules! api {
     ($($name:ident : $ty:ty),* $(,)?) => {
         #[allow(non_snake_case)]
+        // All 34 are loaded; the probes call the ones they test.
+        #[allow(dead_code)]
         pub struct Api { _lib: libloading::Library, pub missing: Vec<&'static str>, $(pub $name: Option<$ty>),* }
         impl Api {
             #[allow(non_snake_case)]
@@ -113,29 +104,7 @@ macro_rules! api {
     };
 }
 
-api! {
-    fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char,
-    fmi2GetVersion: unsafe extern "C" fn() -> *const c_char,
-    fmi2Instantiate: unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const Callbacks, c_int, c_int) -> Component,
-    fmi2FreeInstance: unsafe extern "C" fn(Component),
-    fmi2SetupExperiment: unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> c_int,
-    fmi2EnterInitializationMode: unsafe extern "C" fn(Component) -> c_int,
-    fmi2ExitInitializationMode: unsafe extern "C" fn(Component) -> c_int,
-    fmi2Terminate: unsafe extern "C" fn(Component) -> c_int,
-    fmi2GetReal: unsafe extern "C" fn(Component, *const c_uint, usize, *mut f64) -> c_int,
-    fmi2GetInteger: unsafe extern "C" fn(Component, *const c_uint, usize, *mut c_int) -> c_int,
-    fmi2GetBoolean: unsafe extern "C" fn(Component, *const c_uint, usize, *mut c_int) -> c_int,
-    fmi2SetReal: unsafe extern "C" fn(Component, *const c_uint, usize, *const f64) -> c_int,
-    fmi2SetInteger: unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int) -> c_int,
-    fmi2SetBoolean: unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int) -> c_int,
-    fmi2GetFMUstate: unsafe extern "C" fn(Component, *mut State) -> c_int,
-    fmi2SetFMUstate: unsafe extern "C" fn(Component, State) -> c_int,
-    fmi2FreeFMUstate: unsafe extern "C" fn(Component, *mut State) -> c_int,
-    fmi2SerializedFMUstateSize: unsafe extern "C" fn(Component, State, *mut usize) -> c_int,
-    fmi2SerializeFMUstate: unsafe extern "C" fn(Component, State, *mut c_char, usize) -> c_int,
-    fmi2DeSerializeFMUstate: unsafe extern "C" fn(Component, *const c_char, usize, *mut State) -> c_int,
-    fmi2DoStep: unsafe extern "C" fn(Component, f64, f64, c_int) -> c_int,
-}
+fmi2_export::with_fmi2_functions!(api);
 
 pub fn c_string(s: &str) -> CString {
     CString::new(s.replace('\0', "")).unwrap_or_default()

@@ -215,7 +215,7 @@ impl Ctx {
     fn instantiate_with(&self, guid: &str) -> Result<Option<Instance<'_>>, Finding> {
         let instantiate = self.need(self.api.fmi2Instantiate, "fmi2Instantiate")?;
         let sink = Box::new(Sink::default());
-        let callbacks = Box::new(Callbacks::logging_to(&sink));
+        let callbacks = Box::new(ffi::callbacks_logging_to(&sink));
         let name = c_string("verify");
         let guid = c_string(guid);
         let resources = c_string(&self.resources);
