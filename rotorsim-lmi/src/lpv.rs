@@ -65,9 +65,10 @@ use rotorsim::control::{AugmentedPlant, StateSpace};
 #[derive(Clone, Copy, Debug)]
 pub struct LmiOptions {
     /// Strictness of the LMIs: `< 0` is imposed as `<= -margin I` (and `>= margin I` for
-    /// (3.47c)), in the plant's (balanced) units.
+    /// (3.47c)), in the state coordinates the LMIs are solved in.
     pub margin: f64,
-    /// The controllers satisfy (3.46) at `gamma (1 + gamma_slack)`.
+    /// The controllers are built with `gamma <= gamma_opt (1 + gamma_slack)`, room that keeps
+    /// `I - X Y` invertible.
     pub gamma_slack: f64,
     /// `R, S <= bound I`: keeps `X` and the controllers well conditioned near the optimum.
     pub bound: f64,
@@ -85,7 +86,8 @@ impl Default for LmiOptions {
 pub struct LpvDesign {
     /// Least `gamma` of the LMIs (3.47).
     pub gamma: f64,
-    /// The `gamma` the vertex controllers are certified for, `gamma (1 + slack)`.
+    /// The `gamma` the vertex controllers are certified for (the LMIs hold there), at most
+    /// `gamma (1 + gamma_slack)`.
     pub gamma_controllers: f64,
     /// One controller `u = K_i y` per vertex, in the vertices' order.
     pub controllers: Vec<StateSpace>,
