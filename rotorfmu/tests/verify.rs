@@ -243,6 +243,49 @@ fn not_an_fmu_is_a_finding_not_a_panic() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Malformed archives of every kind end in findings, never in a crash of verify itself: 40
+/// copies of amb.fmu with 1 to 20 random bytes of modelDescription.xml overwritten (a fixed-seed
+/// generator, so the run is reproducible), and truncations of the archive. Each must exit with
+/// 0 (a flip inside a description text can leave the file valid) or 1, with a report, never
+/// with a panic (101) or a signal.
+#[test]
+fn corrupted_descriptions_and_archives_are_findings_not_crashes() {
+    let dir = scratch("corrupt");
+    let good = amb_fmu(&dir);
+    let entries = read_entries(&good);
+    let mut seed: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = move || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 33) as usize
+    };
+    let mut failed = 0;
+    for case in 0..40 {
+        let mut copy = entries.clone();
+        let xml = copy.iter_mut().find(|(n, _)| n == "modelDescription.xml").unwrap();
+        for _ in 0..1 + case % 20 {
+            let at = next() % xml.1.len();
+            xml.1[at] = (next() % 256) as u8;
+        }
+        let path = dir.join(format!("flip{case}.fmu"));
+        write_entries(&path, &copy);
+        let (o, text) = verify(&[&path]);
+        assert!(matches!(o.status.code(), Some(0) | Some(1)), "case {case}: exit {:?}\n{text}", o.status);
+        assert!(!text.contains("panicked"), "case {case}: {text}");
+        failed += (o.status.code() == Some(1)) as usize;
+    }
+    // Most random edits break the XML or a rule.
+    assert!(failed >= 30, "only {failed} of 40 corrupted copies failed");
+    let bytes = std::fs::read(&good).unwrap();
+    for keep in [0, 10, 100, bytes.len() / 2, bytes.len() - 1] {
+        let path = dir.join(format!("truncated{keep}.fmu"));
+        std::fs::write(&path, &bytes[..keep]).unwrap();
+        let (o, text) = verify(&[&path]);
+        assert_eq!(o.status.code(), Some(1), "truncated to {keep} bytes: {text}");
+        assert!(!text.contains("panicked"), "{text}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// Closed form of the lag of lag.c: tau y' = k u - y, u held over each step.
 fn lag_reference(dir: &Path, scale: f64) -> PathBuf {
     let (k, tau, y0, h) = (2.0, 0.1, 0.5, 0.01);
