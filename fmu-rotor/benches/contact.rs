@@ -15,8 +15,7 @@
 mod common;
 
 use common::fmu_loader::{library_path, FmuInstance};
-use rotorsim::contact::Contact;
-use rotorsim::rotor::contact_stepper::{ContactRotorStepper, StepInputs};
+use rotorsim::rotor::contact_stepper::{contacts_of, ContactRotorStepper, StepInputs};
 use rotorsim::rotor::reduced::{ReducedRotor, Reduction, RotorStepper};
 use rotorsim::rotor::{RotorConfig, RotorModel};
 use std::time::Instant;
@@ -29,14 +28,7 @@ fn library(text: &str) -> (ContactRotorStepper, RotorModel) {
     let config = RotorConfig::from_toml(text).unwrap();
     let model = RotorModel::assemble(&config).unwrap();
     let linear = RotorStepper::new(ReducedRotor::new(&model, Reduction::from_config(&config)).unwrap());
-    let contacts = config
-        .contacts
-        .iter()
-        .map(|c| {
-            let s = model.station(&c.station).unwrap();
-            (Contact::new(c.parameters().unwrap()).unwrap(), s.rz, s.ry)
-        })
-        .collect();
+    let contacts = contacts_of(&config, &model).unwrap();
     (ContactRotorStepper::new(linear, contacts), model)
 }
 

@@ -30,8 +30,7 @@
 //! length. Not modelled: housing rotations, gravity (apply it as a station force).
 
 use fmi2_export::{BooleanVar, Decl, Model, ModelInfo, RealVar, StepError, TableBuilder, Values, VariableTable};
-use rotorsim::contact::Contact;
-use rotorsim::rotor::contact_stepper::{ContactRotorStepper, EventTrack, StepInputs};
+use rotorsim::rotor::contact_stepper::{contacts_of, ContactRotorStepper, EventTrack, StepInputs};
 use rotorsim::rotor::config::{Role, RotorConfig};
 use rotorsim::rotor::reduced::{ReducedRotor, Reduction, RotorStepper};
 use rotorsim::rotor::model::BASE_MOTION;
@@ -166,12 +165,7 @@ impl Model for RotorFmu {
         let model = RotorModel::assemble(config)?;
         let reduced = ReducedRotor::new(&model, Reduction::from_config(config))?;
         let stepper = RotorStepper::new(reduced);
-        let mut contact_models = Vec::new();
-        for c in &config.contacts {
-            let station = model.station(&c.station).ok_or_else(|| format!("contact station {} not in the model", c.station))?;
-            let contact = Contact::new(c.parameters()?).map_err(|e| e.to_string())?;
-            contact_models.push((contact, station.rz, station.ry));
-        }
+        let contact_models = contacts_of(config, &model)?;
         let mut t = TableBuilder::new();
         let omega = t.real(Decl::input("Omega", "Rotor speed; positive turns the rotor from +z towards +y").unit("rad/s").display("rpm").start(0.0));
         let omega_max = t.real(

@@ -2,8 +2,8 @@
 //! against independent references: the exact restitution of the hysteretic law, momentum and
 //! energy balances, the closed-form onset of SPEC section 9, and convergence under refinement.
 
-use rotorsim::contact::{hysteretic_damping_for_restitution, Contact};
-use rotorsim::rotor::contact_stepper::{ContactRotorStepper, StepInputs};
+use rotorsim::contact::hysteretic_damping_for_restitution;
+use rotorsim::rotor::contact_stepper::{contacts_of, ContactRotorStepper, StepInputs};
 use rotorsim::rotor::reduced::{ReducedRotor, Reduction, RotorStepper};
 use rotorsim::rotor::model::{DOFS_PER_NODE, RZ};
 use rotorsim::rotor::{RotorConfig, RotorModel};
@@ -23,14 +23,7 @@ fn stepper(text: &str) -> (ContactRotorStepper, usize, usize) {
     let config = RotorConfig::from_toml(text).unwrap();
     let model = RotorModel::assemble(&config).unwrap();
     let linear = RotorStepper::new(ReducedRotor::new(&model, Reduction::from_config(&config)).unwrap());
-    let contacts: Vec<_> = config
-        .contacts
-        .iter()
-        .map(|c| {
-            let s = model.station(&c.station).unwrap();
-            (Contact::new(c.parameters().unwrap()).unwrap(), s.rz, s.ry)
-        })
-        .collect();
+    let contacts = contacts_of(&config, &model).unwrap();
     let (rz, ry) = (contacts[0].1, contacts[0].2);
     (ContactRotorStepper::new(linear, contacts), rz, ry)
 }

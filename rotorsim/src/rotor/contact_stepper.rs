@@ -257,6 +257,20 @@ pub struct StepInputs<'a> {
     pub housing: [f64; 4],
 }
 
+/// The contacts of a description's `[[model.contacts]]`, each with the active DOF indices
+/// `(rz, ry)` of its station in `model` (the argument of [`ContactRotorStepper::new`]).
+pub fn contacts_of(config: &super::RotorConfig, model: &super::RotorModel) -> Result<Vec<(Contact, usize, usize)>, String> {
+    config
+        .contacts
+        .iter()
+        .map(|c| {
+            let station = model.station(&c.station).ok_or_else(|| format!("contact station {} not in the model", c.station))?;
+            let contact = Contact::new(c.parameters()?).map_err(|e| e.to_string())?;
+            Ok((contact, station.rz, station.ry))
+        })
+        .collect()
+}
+
 impl ContactRotorStepper {
     /// `contacts`: the contact and the active DOF indices `(rz, ry)` of its station.
     pub fn new(linear: RotorStepper, contacts: Vec<(Contact, usize, usize)>) -> Self {
