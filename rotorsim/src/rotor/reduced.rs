@@ -168,6 +168,24 @@ impl ReducedRotor {
     }
 }
 
+/// Adds the modal unbalance forces `factor sum_d me_d e^{j beta_d} U_d` (real and imaginary
+/// parts) for `unbalance = [(me_d, beta_d)]`; whether any is nonzero.
+fn add_unbalance_forces(shapes: &[Vec<c64>], unbalance: &[(f64, f64)], factor: c64, re: &mut [f64], im: &mut [f64]) -> bool {
+    let mut any = false;
+    for (shape, &(me, phase)) in shapes.iter().zip(unbalance) {
+        if me != 0.0 && factor != c64::new(0.0, 0.0) {
+            any = true;
+            let q = c64::new(me * phase.cos(), me * phase.sin()) * factor;
+            for ((r, i), &u) in re.iter_mut().zip(im.iter_mut()).zip(shape) {
+                let force = u * q;
+                *r += force.re;
+                *i += force.im;
+            }
+        }
+    }
+    any
+}
+
 /// Step matrices for one `(Omega, h)`, stored for the hot loop as one row-major block
 /// `[E | Gamma | Hc | -Hs]` (2N rows, 5N columns) acting on `[x; p; Re q; Im q]`, where `Gamma`,
 /// `Hc`, `Hs` are restricted to the columns of the velocity rows (the forces enter there).
@@ -467,18 +485,8 @@ impl RotorStepper {
         self.input[..s].copy_from_slice(&self.state);
         self.input[s..s + n].copy_from_slice(modal_force);
         self.input[s + n..].fill(0.0);
-        let mut rotating_force = false;
-        for (d, &(me, phase)) in unbalance.iter().enumerate() {
-            if me != 0.0 && rotating != c64::new(0.0, 0.0) {
-                rotating_force = true;
-                let q = c64::new(me * phase.cos(), me * phase.sin()) * rotating;
-                for (k, &shape) in self.rotor.unbalance_shapes[d].iter().enumerate() {
-                    let force = shape * q;
-                    self.input[s + n + k] += force.re;
-                    self.input[s + 2 * n + k] += force.im;
-                }
-            }
-        }
+        let (re_q, im_q) = self.input[s + n..].split_at_mut(n);
+        let rotating_force = add_unbalance_forces(&self.rotor.unbalance_shapes, unbalance, rotating, re_q, im_q);
         let width = s + 3 * n;
         // Without a rotating force the Hc, Hs columns multiply zeros: skip them (2 of 5 blocks).
         let used = if rotating_force { width } else { s + n };
@@ -518,18 +526,8 @@ impl RotorStepper {
             // Q0 = (Omega^2 - j Omega') sum_d me_d e^{j beta_d} U_d, so that q = Q0 e^{j phi}.
             let factor = c64::new(omega * omega, -omega_dot);
             self.input[..2 * n].fill(0.0);
-            held.rotating = false;
-            for (d, &(me, phase)) in unbalance.iter().enumerate() {
-                if me != 0.0 && factor != c64::new(0.0, 0.0) {
-                    held.rotating = true;
-                    let q = c64::new(me * phase.cos(), me * phase.sin()) * factor;
-                    for (k, &shape) in self.rotor.unbalance_shapes[d].iter().enumerate() {
-                        let force = shape * q;
-                        self.input[k] += force.re;
-                        self.input[n + k] += force.im;
-                    }
-                }
-            }
+            let (re_q, im_q) = self.input[..2 * n].split_at_mut(n);
+            held.rotating = add_unbalance_forces(&self.rotor.unbalance_shapes, unbalance, factor, re_q, im_q);
             let (re_q0, im_q0) = self.input[..2 * n].split_at(n);
             held.constant.resize(s, 0.0);
             held.cos_part.resize(s, 0.0);
