@@ -1,6 +1,6 @@
 //! Experiment, kept to reproduce an open problem: LPV synthesis for the thesis rig on
 //! [0, OMEGA_MAX] (hard preset, few modes). Today the interior-point solve fails numerically
-//! (NumericalError) even for one vertex with 4 modes (order 16), where the Riccati synthesis
+//! (NumericalError) in every problem scaling even for one vertex with 4 modes (order 16), where the Riccati synthesis
 //! gives gamma 0.56: the rig plant is too badly conditioned for the LMIs as posed (docs/CONTROL.md).
 //! `cargo run --release -p rotorsim-lmi --example rig_lpv -- [modes] [omega_max]`
 use rotorsim::control::amb_design::plant_with_modes;

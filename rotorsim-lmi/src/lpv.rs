@@ -52,7 +52,8 @@
 //! function (3.49) for all parameter values, hence stability and `||z||_2 < gamma ||w||_2` over
 //! the whole range (Apkarian, Gahinet and Becker 1995).
 //!
-//! Two solves: the least `gamma`; then, with `gamma <= (1 + slack) gamma_opt`, the `X`, `Y`
+//! Solved in several problem scalings, each solution checked in the original coordinates
+//! ([`lpv_synthesis`]). In each, two solves: the least `gamma`; then, with `gamma <= (1 + slack) gamma_opt`, the `X`, `Y`
 //! farthest from the boundary of `[X I; I Y] > 0` in the state coordinates that balance the
 //! first solution (where `I - X Y` is nearly singular and the controller formulas would divide
 //! by nearly zero).
@@ -99,9 +100,13 @@ pub struct LpvDesign {
     pub s: Mat<f64>,
     /// Solver status of the `gamma` problem and of each controller problem.
     pub status: Vec<String>,
-    /// Interior-point iterations and solver seconds, all problems.
+    /// Interior-point iterations and solver seconds, all problems and scalings tried.
     pub iterations: u32,
     pub seconds: f64,
+    /// The problem scaling the LMIs were solved in.
+    pub scaling: ProblemScaling,
+    /// The largest vertex Riccati optimum (a lower bound of `gamma`), when every vertex has one.
+    pub riccati_lower_bound: Option<f64>,
 }
 
 /// The channel blocks of one vertex.
@@ -375,10 +380,8 @@ fn transformed(v: &Blocks, p: &Mat<f64>, p_inv: &Mat<f64>) -> Blocks {
     }
 }
 
-/// Gain-scheduled H-infinity synthesis on the polytope of `vertices` (module documentation);
-/// one vertex gives the LTI LMI synthesis.
-pub fn lpv_synthesis(vertices: &[AugmentedPlant], options: &LmiOptions) -> Result<LpvDesign, String> {
-    check_vertices(vertices)?;
+/// The synthesis on vertices already scaled (`lpv_synthesis` tries several scalings).
+fn synthesis_in_scaling(vertices: &[AugmentedPlant], options: &LmiOptions) -> Result<LpvDesign, String> {
     let data: Vec<Blocks> = vertices.iter().map(blocks_of).collect();
     // Phase 1, repeated in the coordinates that balance the previous solution's X and Y: the
     // interior-point solution is only as accurate as the problem is scaled, and X, Y of a badly
@@ -438,7 +441,169 @@ pub fn lpv_synthesis(vertices: &[AugmentedPlant], options: &LmiOptions) -> Resul
         status: vec![first.status, second.status],
         iterations: iterations + second.iterations,
         seconds: seconds + second.seconds,
+        scaling: ProblemScaling { frequency: 1.0, control: 1.0, measurement: 1.0 },
+        riccati_lower_bound: None,
     })
+}
+
+/// A rescaling of the problem that leaves its `gamma` unchanged: time by `frequency` (`s = frequency
+/// s~`: `A~ = A / frequency`, `B~ = B / frequency`), the control inputs by `u = control u~` and the
+/// measurements by `y~ = measurement y` (the controller absorbs both).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProblemScaling {
+    pub frequency: f64,
+    pub control: f64,
+    pub measurement: f64,
+}
+
+impl ProblemScaling {
+    fn plant(&self, p: &AugmentedPlant) -> AugmentedPlant {
+        let mut p = p.clone();
+        let (nw, nu, nz, ny) = (p.nw, p.nu, p.nz, p.ny);
+        p.sys.a = scale(&p.sys.a, 1.0 / self.frequency);
+        p.sys.b = scale(&p.sys.b, 1.0 / self.frequency);
+        for c in nw..nw + nu {
+            for r in 0..p.sys.b.nrows() {
+                p.sys.b[(r, c)] *= self.control;
+            }
+            for r in 0..nz + ny {
+                p.sys.d[(r, c)] *= self.control;
+            }
+        }
+        for r in nz..nz + ny {
+            for c in 0..p.sys.c.ncols() {
+                p.sys.c[(r, c)] *= self.measurement;
+            }
+            for c in 0..nw + nu {
+                p.sys.d[(r, c)] *= self.measurement;
+            }
+        }
+        p
+    }
+
+    /// The controller of the original problem from that of the scaled one.
+    fn controller(&self, k: &StateSpace) -> StateSpace {
+        StateSpace {
+            a: scale(&k.a, self.frequency),
+            b: scale(&k.b, self.frequency * self.measurement),
+            c: scale(&k.c, self.control),
+            d: scale(&k.d, self.control * self.measurement),
+            sample_time: None,
+        }
+    }
+
+    /// Back to the original problem: the bounded-real LMI of the scaled closed loop is that of
+    /// the original with `X = X~ / frequency`; `Y` scales as `X`, `R` as its inverse.
+    fn design(&self, mut d: LpvDesign) -> LpvDesign {
+        d.controllers = d.controllers.iter().map(|k| self.controller(k)).collect();
+        d.lyapunov = scale(&d.lyapunov, 1.0 / self.frequency);
+        d.s = scale(&d.s, 1.0 / self.frequency);
+        d.r = scale(&d.r, self.frequency);
+        d.scaling = *self;
+        d
+    }
+}
+
+/// Largest eigenvalue of the closed loop's bounded-real LMI `[A'X + XA, XB, C'; B'X, -g I, D';
+/// C, D, -g I]` relative to the LMI's norm: negative when `X` certifies stability and
+/// `||z|| < g ||w||`; up to ~1e-12 it is rounding in forming the matrix.
+pub fn bounded_real_lmi(closed: &StateSpace, x: &Mat<f64>, gamma: f64) -> Result<f64, String> {
+    let (nw, nz) = (closed.inputs(), closed.outputs());
+    let xa = x * &closed.a;
+    let m = blocks(&[
+        &[&(&xa + &t(&xa)), &(x * &closed.b), &t(&closed.c)],
+        &[&(&t(&closed.b) * x), &scale(&eye(nw), -gamma), &t(&closed.d)],
+        &[&closed.c, &closed.d, &scale(&eye(nz), -gamma)],
+    ]);
+    let ev = sym(&m).self_adjoint_eigenvalues(faer::Side::Lower).map_err(|e| format!("eigenvalues of the bounded-real LMI failed: {e:?}"))?;
+    let largest = *ev.last().unwrap_or(&f64::NEG_INFINITY);
+    let size = ev.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+    Ok(largest / size.max(f64::MIN_POSITIVE))
+}
+
+/// The scalings tried, in order: time scaled by 1, 1e2, 1e3, 1e4 rad/s, each with the
+/// measurement and control channels as given and normalised (`||D12|| = ||D21|| = 1`). The
+/// interior-point solution of a stiff plant (rotor modes at 1e2 rad/s, weight poles at 1e5 rad/s)
+/// depends strongly on the scaling and no single one suits every problem (docs/CONTROL.md).
+fn candidate_scalings(p: &AugmentedPlant) -> Vec<ProblemScaling> {
+    let (nw, nu, nz, ny) = (p.nw, p.nu, p.nz, p.ny);
+    let d12 = sub(&p.sys.d, 0, nz, nw, nu);
+    let d21 = sub(&p.sys.d, nz, ny, 0, nw);
+    let normalise = |m: &Mat<f64>| {
+        let s = sigma_max(m);
+        if s > 0.0 && s.is_finite() { 1.0 / s } else { 1.0 }
+    };
+    let mut out = Vec::new();
+    for frequency in [1.0, 1e2, 1e3, 1e4] {
+        out.push(ProblemScaling { frequency, control: 1.0, measurement: 1.0 });
+        out.push(ProblemScaling { frequency, control: normalise(&d12), measurement: normalise(&d21) });
+    }
+    out
+}
+
+/// Gain-scheduled H-infinity synthesis on the polytope of `vertices` (module documentation);
+/// one vertex gives the LTI LMI synthesis.
+///
+/// The LMIs are solved in several problem scalings ([`ProblemScaling`]). Every solution is
+/// checked in the original coordinates: each vertex closed loop must satisfy the bounded-real
+/// LMI with the common Lyapunov matrix at the certified `gamma` (which, the LMI being affine in
+/// the plant and the controller, certifies the whole polytope). The certified design with the
+/// least `gamma` is kept; the search stops early once `gamma` is within 1e-3 of the largest
+/// vertex Riccati optimum (a lower bound of the LPV optimum).
+pub fn lpv_synthesis(vertices: &[AugmentedPlant], options: &LmiOptions) -> Result<LpvDesign, String> {
+    check_vertices(vertices)?;
+    let lower_bound = vertices
+        .iter()
+        .map(|v| rotorsim::control::hinf_synthesis(v, Default::default()).map(|r| r.gamma).ok())
+        .try_fold(0.0f64, |acc, g| g.map(|g| acc.max(g)));
+    let mut best: Option<LpvDesign> = None;
+    let mut failures = Vec::new();
+    let mut iterations = 0;
+    let mut seconds = 0.0;
+    for scaling in candidate_scalings(&vertices[0]) {
+        let scaled: Vec<AugmentedPlant> = vertices.iter().map(|v| scaling.plant(v)).collect();
+        let design = match synthesis_in_scaling(&scaled, options) {
+            Ok(d) => scaling.design(d),
+            Err(e) => {
+                if options.verbose {
+                    eprintln!("{scaling:?}: {e}");
+                }
+                failures.push(format!("{scaling:?}: {e}"));
+                continue;
+            }
+        };
+        iterations += design.iterations;
+        seconds += design.seconds;
+        // Independent checks at every vertex: the closed loop's norm (Hamiltonian bisection) and
+        // the common Lyapunov matrix in the bounded-real LMI.
+        let mut worst = f64::NEG_INFINITY;
+        let mut norm_ok = true;
+        for (v, k) in vertices.iter().zip(&design.controllers) {
+            let closed = rotorsim::control::lft_lower(&v.sys, v.nu, v.ny, k)?;
+            worst = worst.max(bounded_real_lmi(&closed, &design.lyapunov, design.gamma_controllers)?);
+            norm_ok &= closed.is_stable()? && rotorsim::control::hinf_norm(&closed, 1e-6)?.value <= design.gamma_controllers * (1.0 + 1e-6);
+        }
+        if options.verbose {
+            eprintln!("{scaling:?}: gamma {:.6}, certified {:.6}, bounded-real LMI {worst:.3e}", design.gamma, design.gamma_controllers);
+        }
+        if !(worst < 1e-10) || !norm_ok {
+            failures.push(format!("{scaling:?}: the solution does not certify its controllers (bounded-real LMI eigenvalue {worst:.3e} of its norm, vertex norms within gamma: {norm_ok})"));
+            continue;
+        }
+        if best.as_ref().is_none_or(|b| design.gamma < b.gamma) {
+            best = Some(design);
+        }
+        if let (Some(b), Some(lower)) = (&best, lower_bound) {
+            if b.gamma <= lower * (1.0 + 1e-3) {
+                break;
+            }
+        }
+    }
+    let mut best = best.ok_or_else(|| format!("no scaling of the problem gave certified controllers:\n  {}", failures.join("\n  ")))?;
+    best.iterations = iterations;
+    best.seconds = seconds;
+    best.riccati_lower_bound = lower_bound;
+    Ok(best)
 }
 
 /// Convex coordinates of `theta` on the segment `[low, high]` (the one-parameter polytope of the

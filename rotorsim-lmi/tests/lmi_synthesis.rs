@@ -14,16 +14,15 @@ fn problem(name: &str) -> (AugmentedPlant, f64) {
 }
 
 /// One vertex: the least gamma of the LMIs is the H-infinity optimum, which SB10AD's bisection
-/// brackets to ~1e-8. On the textbook problem the LMI optimum is reached to 1e-3 (the issue's
-/// bound; measured 8e-5). On the badly scaled ones (time constants from 1/0.6 s to 1/1.9e5 s)
-/// the interior-point solution stops short of the optimum (measured +1.5e-3 distillation, +30 %
-/// one-axis AMB; the rigid-rotor MIMO problem fails altogether): there only what must hold of
-/// any LMI solution is asserted, no gamma below SLICOT's optimum and a controller whose closed
+/// brackets to ~1e-8; the LMI synthesis must reach it to 1e-3 (the bound; measured 8e-5
+/// textbook, 6.6e-5 distillation, 5.0e-4 one-axis AMB, 6.6e-4 rigid rotor, whose time constants
+/// run from 1/0.6 s to 1/1.9e5 s and need the problem scalings of `lpv_synthesis`). Also what
+/// must hold of any LMI solution: no gamma below SLICOT's optimum, and a controller whose closed
 /// loop, computed independently (Hamiltonian bisection), is stable with a norm below its
-/// certified level. docs/CONTROL.md records the gap.
+/// certified level.
 #[test]
 fn one_vertex_reaches_the_riccati_optimum_on_the_textbook_problem() {
-    for (name, must_reach) in [("siso_textbook.json", true), ("mimo_distillation.json", false), ("amb_one_axis.json", false)] {
+    for name in ["siso_textbook.json", "mimo_distillation.json", "amb_one_axis.json", "mimo_rigid_rotor.json"] {
         let (plant, reference) = problem(name);
         let started = std::time::Instant::now();
         let design = lpv_synthesis(std::slice::from_ref(&plant), &LmiOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -43,9 +42,7 @@ fn one_vertex_reaches_the_riccati_optimum_on_the_textbook_problem() {
             design.iterations
         );
         assert!(design.gamma > reference * (1.0 - 1e-6), "{name}: LMI gamma {} below the optimum {reference}", design.gamma);
-        if must_reach {
-            assert!((design.gamma / reference - 1.0).abs() < 1e-3, "{name}: {} vs {reference}", design.gamma);
-        }
+        assert!((design.gamma / reference - 1.0).abs() < 1e-3, "{name}: {} vs {reference}", design.gamma);
         assert!(stable, "{name}: closed loop unstable");
         assert!(norm.value <= design.gamma_controllers * (1.0 + 1e-6), "{name}: norm {} above {}", norm.value, design.gamma_controllers);
     }
