@@ -16,6 +16,7 @@ mod design;
 mod figures;
 mod plot;
 mod rotor_commands;
+mod system;
 mod verify;
 
 const USAGE: &str = "\
@@ -134,7 +135,7 @@ const VALUE_OPTIONS: &[&str] = &[
 const FLAGS: &[&str] = &["--shapes"];
 
 fn usage() -> String {
-    format!("{USAGE}{}", verify::USAGE)
+    format!("{USAGE}{}{}", system::USAGE, verify::USAGE)
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -299,6 +300,7 @@ fn run() -> Result<(), String> {
         "design hinf" if args.options.contains_key("--rotor") => return design_hinf_rig(&args),
         "design hinf" => return design::hinf(&args.file, args.output.as_deref()),
         "design pd" => return design::pd(&args.options, args.output.as_deref()),
+        "system" => return system::export(&args.file, args.output.as_deref()),
         "describe" | "export" => {}
         other => return Err(format!("unknown command '{other}'\n{USAGE}")),
     }

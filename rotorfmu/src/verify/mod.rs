@@ -5,7 +5,8 @@
 
 mod elf;
 mod ffi;
-mod model;
+/// Also read by `rotorfmu system` for the ports of each FMU.
+pub(crate) mod model;
 mod probe;
 mod reference;
 mod report;

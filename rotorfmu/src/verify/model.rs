@@ -80,6 +80,9 @@ pub struct Unknown {
 pub struct Unit {
     pub name: String,
     pub display_units: Vec<String>,
+    /// The `BaseUnit` exponents, factor and offset as written (`rotorfmu system` copies them into
+    /// the SSP's unit definitions).
+    pub base_unit: Vec<(String, String)>,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -209,7 +212,12 @@ pub fn parse(text: &str) -> (ModelDescription, Vec<Finding>) {
             ("fmiModelDescription", "CoSimulation") => {
                 md.co_simulation = Some(CoSimulation { model_identifier: get(&attrs, "modelIdentifier"), attributes: attrs, line });
             }
-            ("UnitDefinitions", "Unit") => md.units.push(Unit { name: get(&attrs, "name").unwrap_or_default(), display_units: Vec::new() }),
+            ("UnitDefinitions", "Unit") => md.units.push(Unit { name: get(&attrs, "name").unwrap_or_default(), ..Default::default() }),
+            ("Unit", "BaseUnit") => {
+                if let Some(u) = md.units.last_mut() {
+                    u.base_unit = attrs.clone();
+                }
+            }
             ("Unit", "DisplayUnit") => {
                 if let Some(u) = md.units.last_mut() {
                     u.display_units.push(get(&attrs, "name").unwrap_or_default());
