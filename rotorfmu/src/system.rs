@@ -421,7 +421,8 @@ pub fn check(description: SystemDescription, file: &Path) -> Result<CheckedSyste
     if errors.is_empty() {
         Ok(CheckedSystem { description, fmus, resolved, resource_names, warnings })
     } else {
-        Err(errors.join("\n"))
+        // One line per problem; main prints the first after "rotorfmu: ", so the rest get it too.
+        Err(errors.join("\nrotorfmu: "))
     }
 }
 
@@ -637,4 +638,20 @@ pub fn export(file: &Path, output: Option<&Path>) -> Result<(), String> {
     let d = &checked.description;
     eprintln!("wrote {} ({}: {} components, {} connections, from {at})", out.display(), d.name, d.components.len(), d.connections.len());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::axis_letter;
+
+    #[test]
+    fn axis_letters_of_the_project_port_names() {
+        for (name, axis) in [("rz", 'z'), ("ry", 'y'), ("amb_de.vz", 'z'), ("Fy", 'y'), ("amb_nde.i_z", 'z'), ("i_y", 'y'), ("base.rz", 'z')] {
+            assert_eq!(axis_letter(name), Some(axis), "{name}");
+        }
+        // No axis: not compared, so a connection between them is never an axis error.
+        for name in ["Omega", "disk1.eps", "disk1.eps_phase", "phi", "busy", "energy", "z", "s5.r"] {
+            assert_eq!(axis_letter(name), None, "{name}");
+        }
+    }
 }
