@@ -144,3 +144,17 @@ def test_libcosim_loads_the_hinf_ssps_with_every_connection(name):
         received = observer.last_real_values(slave_index=index[bearing], variable_references=[refs[bearing]["i_z"]])[0]
         assert np.isfinite(sent) and sent != 0.0
         assert received == sent
+
+
+@pytest.mark.parametrize("name, controller", [("rig_pd", "rig_pd"), ("rig_hinf_hard", "rig_hinf_hard"), ("rig_hinf_soft", "rig_hinf_soft")])
+def test_each_ssp_carries_the_built_fmus_once(name, controller):
+    """The two bearings share resources/amb.fmu, and every resource is the FMU scripts/build-fmus
+    just wrote (not a stale copy)."""
+    import zipfile
+
+    with zipfile.ZipFile(SSP / f"{name}.ssp") as archive:
+        names = sorted(archive.namelist())
+        assert names == sorted(["SystemStructure.ssd", "resources/amb.fmu", f"resources/{controller}.fmu", "resources/rig_rotor.fmu"])
+        for resource in (n for n in names if n.startswith("resources/")):
+            fmu = ROOT / "target" / "fmu" / Path(resource).name
+            assert archive.read(resource) == fmu.read_bytes(), resource
