@@ -424,7 +424,19 @@ fn synthesis_in_scaling(vertices: &[AugmentedPlant], options: &LmiOptions) -> Re
     total = &total * &p;
     // Bounded by twice the first solution's largest Sigma, so that the distance from the
     // boundary is not bought with large, ill-conditioned X and Y.
-    let (x2, vars2, second) = solve_lmis(&balanced, options, Some(gamma_central), 2.0 * sigma_max)?;
+    // When the centring fails at that gamma (it can on stiff plants), with more room: 5 and 25
+    // times the slack, then without the tighter bound.
+    let mut second_attempt = solve_lmis(&balanced, options, Some(gamma_central), 2.0 * sigma_max);
+    for (slack, bound) in [(5.0 * options.gamma_slack, 2.0 * sigma_max), (25.0 * options.gamma_slack, 2.0 * sigma_max), (25.0 * options.gamma_slack, options.bound)] {
+        if second_attempt.is_ok() {
+            break;
+        }
+        if options.verbose {
+            eprintln!("centring failed ({}); again with gamma slack {slack}, bound {bound:.1e}", second_attempt.as_ref().err().unwrap());
+        }
+        second_attempt = solve_lmis(&balanced, options, Some(gamma * (1.0 + slack)), bound);
+    }
+    let (x2, vars2, second) = second_attempt?;
     let (controllers, lyapunov) = controllers(&balanced, &vars2, &x2)?;
     // Back to the plant's coordinates: X~ = P^-1 X P^-T, Y~ = P' Y P, and the closed-loop
     // Lyapunov matrix with D = diag(total^-1, I).

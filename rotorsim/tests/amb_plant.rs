@@ -193,3 +193,41 @@ fn augmented_plant_channels_are_the_weighted_plant() {
         }
     }
 }
+
+/// The inner-loop plant (thesis Fig. 3.7): closing an outer controller `K_o` around it is the
+/// same closed loop as `K_pd + K_o` around the original plant. With `K_o = K - K_pd` for the
+/// Riccati design `K` of the original problem, the two closed loops' transfer functions agree to
+/// rounding at several frequencies, so the inner-loop plant is a change of controller variable
+/// and has the same optimal gamma.
+#[test]
+fn inner_loop_plant_is_a_change_of_controller_variable() {
+    use rotorsim::control::amb_design::plant_with_modes;
+    use rotorsim::control::amb_plant::{parallel, with_inner_loop};
+    use rotorsim::control::{hinf_synthesis, lft_lower, StateSpace};
+    let model = rig();
+    let spec = AmbPlantSpec::thesis_rig(0.0);
+    let mut p = augmented_plant(&plant_with_modes(&model, &spec, 4, 151.0).unwrap(), &HinfWeights::preset("hard").unwrap()).unwrap();
+    // Physical units span 1e-4 m to 1e3 N: balanced first, as the design does.
+    p.sys = rotorsim::control::amb_plant::scale_states(&p.sys, &rotorsim::control::amb_plant::balancing_scaling(&p.sys.a));
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig-pd-controller.toml")).unwrap();
+    let table: toml::Table = toml::from_str(&text).unwrap();
+    let config: rotorsim::controller::ControllerConfig = table["model"].clone().try_into().unwrap();
+    let law = rotorsim::controller::Controller::continuous_law(&config).unwrap();
+    let pd = StateSpace::new(law.a, law.b, law.c, law.d).unwrap();
+    let inner = with_inner_loop(&p, &pd).unwrap();
+    assert_eq!((inner.sys.order(), inner.nw, inner.nu, inner.nz, inner.ny), (p.sys.order() + pd.order(), p.nw, p.nu, p.nz, p.ny));
+    let k = hinf_synthesis(&p, Default::default()).unwrap().controller;
+    let minus_pd = StateSpace::new(pd.a.clone(), pd.b.clone(), -&pd.c, -&pd.d).unwrap();
+    let outer = parallel(&k, &minus_pd).unwrap();
+    let via_inner = lft_lower(&inner.sys, inner.nu, inner.ny, &outer).unwrap();
+    let via_direct = lft_lower(&p.sys, p.nu, p.ny, &k).unwrap();
+    for w in [1.0, 150.0, 1e3, 1e4, 1e5] {
+        let (a, b) = (via_inner.frequency_response(w).unwrap(), via_direct.frequency_response(w).unwrap());
+        let size = (0..a.nrows()).flat_map(|r| (0..a.ncols()).map(move |c| (r, c))).map(|(r, c)| b[(r, c)].norm()).fold(0.0, f64::max);
+        for r in 0..a.nrows() {
+            for c in 0..a.ncols() {
+                assert!((a[(r, c)] - b[(r, c)]).norm() <= 1e-8 * size, "at {w} rad/s, entry ({r}, {c}): {} vs {}", a[(r, c)], b[(r, c)]);
+            }
+        }
+    }
+}

@@ -422,3 +422,47 @@ pub fn scale_states(sys: &StateSpace, t: &[f64]) -> StateSpace {
     let c = Mat::<f64>::from_fn(sys.outputs(), n, |r, k| sys.c[(r, k)] * t[k]);
     StateSpace { a, b, c, d: sys.d.clone(), sample_time: sys.sample_time }
 }
+
+/// The augmented plant with an inner feedback loop `u_total = K_inner y + u` closed inside it
+/// (thesis Fig. 3.7, an inner PD loop): states `[x; x_inner]`, the same channels, and the new
+/// control input `u` the outer controller adds to the inner one. Any controller `K` of the
+/// original problem is `K_inner + K_outer` of this one, so the optimal gamma is the same; what
+/// changes is the plant the synthesis sees (stable, when the inner loop stabilises it). `B2`,
+/// `C2`, `D12`, `D21` stay independent of the inner loop's plant, so a polytope stays a polytope
+/// with only `A` (and `B1`, `C1`, `D11`) varying. Needs `D22 = 0`.
+pub fn with_inner_loop(p: &AugmentedPlant, inner: &StateSpace) -> Result<AugmentedPlant, String> {
+    let (n, nw, nu, nz, ny) = (p.sys.order(), p.nw, p.nu, p.nz, p.ny);
+    if inner.inputs() != ny || inner.outputs() != nu {
+        return Err(format!("inner loop has {} inputs and {} outputs, the plant {ny} measurements and {nu} controls", inner.inputs(), inner.outputs()));
+    }
+    let s = &p.sys;
+    let (b1, b2) = (sub(&s.b, 0, n, 0, nw), sub(&s.b, 0, n, nw, nu));
+    let (c1, c2) = (sub(&s.c, 0, nz, 0, n), sub(&s.c, nz, ny, 0, n));
+    let (d11, d12) = (sub(&s.d, 0, nz, 0, nw), sub(&s.d, 0, nz, nw, nu));
+    let (d21, d22) = (sub(&s.d, nz, ny, 0, nw), sub(&s.d, nz, ny, nw, nu));
+    if sigma_max(&d22) != 0.0 {
+        return Err("with_inner_loop needs D22 = 0".into());
+    }
+    let (ak, bk, ck, dk) = (&inner.a, &inner.b, &inner.c, &inner.d);
+    let nk = inner.order();
+    // u_total = Ck xi + Dk (C2 x + D21 w) + u.
+    let a = blocks(&[&[&(&s.a + &b2 * dk * &c2), &(&b2 * ck)], &[&(bk * &c2), ak]]);
+    let b = blocks(&[&[&(&b1 + &b2 * dk * &d21), &b2], &[&(bk * &d21), &zeros(nk, nu)]]);
+    let c = blocks(&[&[&(&c1 + &d12 * dk * &c2), &(&d12 * ck)], &[&c2, &zeros(ny, nk)]]);
+    let d = blocks(&[&[&(&d11 + &d12 * dk * &d21), &d12], &[&d21, &zeros(ny, nu)]]);
+    AugmentedPlant::new(StateSpace::new(a, b, c, d)?, nw, nu, nz, ny)
+}
+
+/// `K_a + K_b` (parallel: same input, outputs added), states `[x_a; x_b]`.
+pub fn parallel(ka: &StateSpace, kb: &StateSpace) -> Result<StateSpace, String> {
+    if ka.inputs() != kb.inputs() || ka.outputs() != kb.outputs() {
+        return Err("parallel: the two systems have different numbers of inputs or outputs".into());
+    }
+    let (na, nb) = (ka.order(), kb.order());
+    StateSpace::new(
+        blocks(&[&[&ka.a, &zeros(na, nb)], &[&zeros(nb, na), &kb.a]]),
+        blocks(&[&[&ka.b], &[&kb.b]]),
+        blocks(&[&[&ka.c, &kb.c]]),
+        &ka.d + &kb.d,
+    )
+}
