@@ -1,6 +1,6 @@
 //! `rotorfmu design ...`: controller design commands on the library's synthesis.
 
-use rotorsim::control::amb_design::{check_loop, design_amb_hinf, loop_abscissa, sampled_spectral_radius, stability_onset, AmbDesignOptions, LoopCheck};
+use rotorsim::control::amb_design::{check_loop, design_amb_hinf, disk_margin_gain_phase, loop_abscissa, sampled_spectral_radius, stability_onset, AmbDesignOptions, LoopCheck, LoopMargins};
 use rotorsim::control::amb_plant::{AmbPlantSpec, EffortSignal, HinfWeights};
 use rotorsim::control::{hinf_norm, hinf_synthesis, read_plant_json, HinfOptions, StateSpace};
 use rotorsim::controller::{Controller, ControllerConfig};
@@ -140,6 +140,30 @@ fn check_json(c: &LoopCheck) -> serde_json::Value {
         "worst_pole": [c.worst_pole.0, c.worst_pole.1],
         "peak_sigma_H_m_per_N": if c.peak_h.is_finite() { serde_json::json!(c.peak_h) } else { serde_json::Value::Null },
         "peak_sigma_H_frequency_rad_s": if c.peak_h_frequency.is_finite() { serde_json::json!(c.peak_h_frequency) } else { serde_json::Value::Null },
+        "margins": c.margins.as_ref().map(margins_json),
+    })
+}
+
+/// A peak and its frequency (`null` for a peak at infinite frequency).
+fn peak_json((value, frequency): (f64, f64)) -> serde_json::Value {
+    serde_json::json!({"value": value, "frequency_rad_s": if frequency.is_finite() { serde_json::json!(frequency) } else { serde_json::Value::Null }})
+}
+
+fn disk_json(alpha: f64) -> serde_json::Value {
+    let (gain, phase) = disk_margin_gain_phase(alpha);
+    serde_json::json!({"alpha": alpha, "gain_margin": [1.0 / gain, gain], "phase_margin_deg": phase})
+}
+
+fn margins_json(m: &LoopMargins) -> serde_json::Value {
+    serde_json::json!({
+        "peak_sigma_Jd": peak_json(m.peak_jd),
+        "peak_sigma_So": peak_json(m.peak_so),
+        "peak_sigma_To": peak_json(m.peak_to),
+        "peak_sigma_Si": peak_json(m.peak_si),
+        "disk_margin_input_loop_at_a_time": m.disk_margin_input_loop_at_a_time.iter().map(|&a| disk_json(a)).collect::<Vec<_>>(),
+        "disk_margin_input_multiloop_lower_bound": disk_json(m.disk_margin_input_multiloop_lower_bound),
+        "disk_margin_output_loop_at_a_time": m.disk_margin_output_loop_at_a_time.iter().map(|&a| disk_json(a)).collect::<Vec<_>>(),
+        "disk_margin_output_multiloop_lower_bound": disk_json(m.disk_margin_output_multiloop_lower_bound),
     })
 }
 
@@ -235,6 +259,20 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
             "  Omega {:5.0}: H-inf max Re {:10.3e} peak sigma(H) {:.3e} m/N, sampled |z| {:.6} | PD max Re {:10.3e} peak {:.3e} m/N, sampled |z| {:.6}",
             h.speed, h.max_real_part, h.peak_h, s.1, p.max_real_part, p.peak_h, s.2
         );
+        for (name, c) in [("H-inf", h), ("PD", p)] {
+            if let Some(m) = &c.margins {
+                let worst = m.disk_margin_input_loop_at_a_time.iter().copied().fold(f64::INFINITY, f64::min);
+                let (gain, phase) = disk_margin_gain_phase(worst);
+                eprintln!(
+                    "      {name:5}: peak sigma S_o {:.3}, T_o {:.3}, J_d {:.3}; input disk margin (worst channel) {worst:.3}: gain [{:.3}, {gain:.3}], phase {phase:.1} deg; multiloop >= {:.3}",
+                    m.peak_so.0,
+                    m.peak_to.0,
+                    m.peak_jd.0,
+                    1.0 / gain,
+                    m.disk_margin_input_multiloop_lower_bound
+                );
+            }
+        }
     }
     if let Some(path) = args.report {
         std::fs::write(path, serde_json::to_string_pretty(&report).expect("plain numbers") + "\n").map_err(|e| format!("{}: {e}", path.display()))?;

@@ -66,6 +66,103 @@ pub struct LoopCheck {
     /// [m/N], and its frequency [rad/s].
     pub peak_h: f64,
     pub peak_h_frequency: f64,
+    /// Sensitivities and margins (stable loops only).
+    pub margins: Option<LoopMargins>,
+}
+
+/// The closed-loop transfer functions of SPEC 7 beyond `H`, and disk margins (Seiler, Packard
+/// and Gahinet, "An introduction to disk margins", IEEE Control Systems 40(5), 2020), for the
+/// loop `i = K y`. Peaks are H-infinity norms by Hamiltonian bisection, with their frequencies
+/// [rad/s].
+#[derive(Clone, Debug)]
+pub struct LoopMargins {
+    /// `J_d`: disturbance forces (station frame, at the bearings) -> bearing forces
+    /// `k_i i + k_s r_b` (the force law (2.12), before the force low-pass).
+    pub peak_jd: (f64, f64),
+    /// Output sensitivity `S_o = (I - G K)^-1` at the sensors (`G`: currents -> sensor
+    /// displacements), and `T_o = I - S_o`, the output complementary sensitivity.
+    pub peak_so: (f64, f64),
+    pub peak_to: (f64, f64),
+    /// Input sensitivity `S_i = (I - K G)^-1` at the coil currents.
+    pub peak_si: (f64, f64),
+    /// Symmetric (skew 0) disk margin of each actuator channel, loop at a time (the others
+    /// closed): `alpha_k = 1 / ||(S_i)_kk - 1/2||`, since `(S_i)_kk` is that channel's SISO
+    /// sensitivity with the other loops closed.
+    pub disk_margin_input_loop_at_a_time: Vec<f64>,
+    /// Symmetric disk margin for simultaneous, independent perturbations of all actuator channels,
+    /// a lower bound from the unstructured norm: `alpha >= 1 / ||S_i - I/2||` (the structured value
+    /// is at least this).
+    pub disk_margin_input_multiloop_lower_bound: f64,
+    /// The same at the sensors, from `S_o`.
+    pub disk_margin_output_loop_at_a_time: Vec<f64>,
+    pub disk_margin_output_multiloop_lower_bound: f64,
+}
+
+/// Gain margins `[1/g, g]` and phase margin [deg] guaranteed by a symmetric disk margin
+/// `alpha < 2`: `g = (1 + alpha/2) / (1 - alpha/2)`, `phase = 2 atan(alpha / 2)`.
+pub fn disk_margin_gain_phase(alpha: f64) -> (f64, f64) {
+    let half = 0.5 * alpha;
+    let gain = if half < 1.0 { (1.0 + half) / (1.0 - half) } else { f64::INFINITY };
+    (gain, (2.0 * half.atan()).to_degrees())
+}
+
+/// The transfer functions and margins of [`LoopMargins`] for a stable loop.
+pub fn loop_margins(plant: &AmbPlant, controller: &StateSpace) -> Result<LoopMargins, String> {
+    use super::dense::*;
+    use faer::Mat;
+    let (na, ns) = (plant.actuators, plant.sensors);
+    let (nd, ny, nu) = (2 * na, 2 * ns, 2 * na);
+    let g = &plant.sys;
+    let n = g.order();
+    let b_d = sub(&g.b, 0, n, 0, nd);
+    let b_i = sub(&g.b, 0, n, nd, nu);
+    let c_y = sub(&g.c, 0, ny, 0, n);
+    let c_rb = sub(&g.c, ny, nd, 0, n);
+    let tol = 1e-4;
+    let norm = |sys: &StateSpace| -> Result<(f64, f64), String> {
+        let h = hinf_norm(&balance_states(sys), tol)?;
+        Ok((h.value, h.peak_frequency))
+    };
+    // Output sensitivity: y_m = G i + d_o, i = K y_m; inputs [d_o; i], outputs [y_m; y_m].
+    let p_out = StateSpace::new(
+        g.a.clone(),
+        blocks(&[&[&zeros(n, ny), &b_i]]),
+        blocks(&[&[&c_y], &[&c_y]]),
+        blocks(&[&[&eye(ny), &zeros(ny, nu)], &[&eye(ny), &zeros(ny, nu)]]),
+    )?;
+    let s_o = super::statespace::lft_lower(&p_out, nu, ny, controller)?;
+    // Input sensitivity: u = d_i + K y, y = G u; inputs [d_i; i_K], outputs [u; y].
+    let p_in = StateSpace::new(
+        g.a.clone(),
+        blocks(&[&[&b_i, &b_i]]),
+        blocks(&[&[&zeros(nu, n)], &[&c_y]]),
+        blocks(&[&[&eye(nu), &eye(nu)], &[&zeros(ny, nu), &zeros(ny, nu)]]),
+    )?;
+    let s_i = super::statespace::lft_lower(&p_in, nu, ny, controller)?;
+    // J_d: inputs [d; i], outputs [k_i i + k_s r_b; y].
+    let ks = Mat::<f64>::from_fn(nu, nu, |r, c| if r == c { plant.k_s[r / 2] } else { 0.0 });
+    let ki = Mat::<f64>::from_fn(nu, nu, |r, c| if r == c { plant.k_i[r / 2] } else { 0.0 });
+    let p_jd = StateSpace::new(
+        g.a.clone(),
+        blocks(&[&[&b_d, &b_i]]),
+        blocks(&[&[&(&ks * &c_rb)], &[&c_y]]),
+        blocks(&[&[&zeros(nu, nd), &ki], &[&zeros(ny, nd), &zeros(ny, nu)]]),
+    )?;
+    let j_d = super::statespace::lft_lower(&p_jd, nu, ny, controller)?;
+    let minus_identity = |s: &StateSpace| StateSpace { d: &eye(s.outputs()) - &s.d, c: -&s.c, ..s.clone() };
+    let minus_half = |s: &StateSpace| StateSpace { d: &s.d - &scale(&eye(s.outputs()), 0.5), ..s.clone() };
+    let channel = |s: &StateSpace, k: usize| StateSpace { b: sub(&s.b, 0, s.order(), k, 1), c: sub(&s.c, k, 1, 0, s.order()), d: sub(&s.d, k, 1, k, 1), ..s.clone() };
+    let loop_at_a_time = |s: &StateSpace| -> Result<Vec<f64>, String> { (0..s.outputs()).map(|k| norm(&minus_half(&channel(s, k))).map(|(v, _)| 1.0 / v)).collect() };
+    Ok(LoopMargins {
+        peak_jd: norm(&j_d)?,
+        peak_so: norm(&s_o)?,
+        peak_to: norm(&minus_identity(&s_o))?,
+        peak_si: norm(&s_i)?,
+        disk_margin_input_loop_at_a_time: loop_at_a_time(&s_i)?,
+        disk_margin_input_multiloop_lower_bound: 1.0 / norm(&minus_half(&s_i))?.0,
+        disk_margin_output_loop_at_a_time: loop_at_a_time(&s_o)?,
+        disk_margin_output_multiloop_lower_bound: 1.0 / norm(&minus_half(&s_o))?.0,
+    })
 }
 
 impl LoopCheck {
@@ -86,14 +183,14 @@ pub fn check_loop(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: 
         _ => Some(p),
     });
     let worst = worst.map(|p| (p.re, p.im)).unwrap_or((f64::NEG_INFINITY, 0.0));
-    let (peak_h, peak_h_frequency) = if worst.0 < 0.0 {
+    let (peak_h, peak_h_frequency, margins) = if worst.0 < 0.0 {
         // Hamiltonian bisection, not a grid: a grid misses the peaks of lightly damped poles.
         let norm = hinf_norm(&disturbance_to_sensors(&cl, plant.sensors), 1e-4)?;
-        (norm.value, norm.peak_frequency)
+        (norm.value, norm.peak_frequency, Some(loop_margins(&plant, controller)?))
     } else {
-        (f64::NAN, f64::NAN)
+        (f64::NAN, f64::NAN, None)
     };
-    Ok(LoopCheck { speed, modes: rotor.modes, max_real_part: worst.0, worst_pole: worst, peak_h, peak_h_frequency })
+    Ok(LoopCheck { speed, modes: rotor.modes, max_real_part: worst.0, worst_pole: worst, peak_h, peak_h_frequency, margins })
 }
 
 /// Largest pole magnitude of the sampled loop the controller FMU runs: plant and controller both
