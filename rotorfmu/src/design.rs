@@ -110,7 +110,7 @@ impl WeightOverrides {
 /// top of the speed range (SPEC 3: 6000 rpm).
 pub const CHECK_SPEEDS: [f64; 4] = [0.0, 151.0, 314.0, 628.0];
 
-fn toml_matrix(name: &str, m: &faer::Mat<f64>) -> String {
+pub(crate) fn toml_matrix(name: &str, m: &faer::Mat<f64>) -> String {
     let mut out = format!("{name} = [\n");
     for r in 0..m.nrows() {
         let row: Vec<String> = (0..m.ncols()).map(|c| format!("{:?}", m[(r, c)])).collect();

@@ -13,6 +13,7 @@ use fmi2_export::descfile::{DescriptionFile, RESOURCE_FILE};
 use fmi2_export::ffi::{DESCRIBE_DOCUMENTATION, DESCRIBE_MODEL_DESCRIPTION};
 
 mod design;
+mod design_lpv;
 mod figures;
 mod plot;
 mod rotor_commands;
@@ -135,7 +136,7 @@ const VALUE_OPTIONS: &[&str] = &[
 const FLAGS: &[&str] = &["--shapes"];
 
 fn usage() -> String {
-    format!("{USAGE}{}{}", system::USAGE, verify::USAGE)
+    format!("{USAGE}{}{}{}", design_lpv::USAGE, system::USAGE, verify::USAGE)
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -145,7 +146,7 @@ fn parse_args() -> Result<Args, String> {
         return Err(usage());
     }
     if command == "design" {
-        let kind = args.next().ok_or_else(|| format!("design: which design? (pd, hinf)\n{USAGE}"))?;
+        let kind = args.next().ok_or_else(|| format!("design: which design? (pd, hinf, lpv)\n{USAGE}"))?;
         command = format!("design {kind}");
     }
     let mut file = None;
@@ -334,6 +335,15 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("verify") => return verify::main(&args[1..]),
+        Some("design") if args.get(1).map(String::as_str) == Some("lpv") => {
+            return match design_lpv::main(&args[2..]) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("rotorfmu: {e}");
+                    ExitCode::FAILURE
+                }
+            };
+        }
         // Hidden: one dynamic probe of `verify`, run in a child process (verify/probe.rs).
         Some("__verify-probe") if args.len() == 3 => return verify::probe_main(&args[1], Path::new(&args[2])),
         _ => {}

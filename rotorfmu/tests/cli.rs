@@ -172,3 +172,59 @@ fn design_pd_reproduces_the_rig_pd_gains() {
     let bad = rotorfmu(&["design", "pd", "--d-mb", "nan"]);
     assert!(!bad.status.success() && String::from_utf8_lossy(&bad.stderr).contains("--d-mb nan"));
 }
+
+/// `design lpv` on two vertices (the textbook plant with two poles moved, as in
+/// rotorsim-lmi/tests/lmi_synthesis.rs): the report's scheduled loop is stable at every one of
+/// the 21 segment points, with its norm (Hamiltonian bisection, independent of the LMIs) at most
+/// the certified gamma and the common Lyapunov matrix certifying each point; bad input fails
+/// with a message naming the file or the matrix.
+#[test]
+fn design_lpv_certifies_the_scheduled_loop_and_refuses_bad_vertices() {
+    let dir = std::env::temp_dir().join(format!("rotorfmu-lpv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fixture = concat!(env!("CARGO_MANIFEST_DIR"), "/../rotorsim/tests/data/hinf/siso_textbook.json");
+    let plant: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(fixture).unwrap()).unwrap();
+    let vertex = |theta: f64, name: &str| {
+        let mut p = plant.clone();
+        let a00 = p["A"][0][0].as_f64().unwrap() - 2.0 * theta;
+        let a11 = p["A"][1][1].as_f64().unwrap() + 20.0 * theta;
+        p["A"][0][0] = serde_json::json!(a00);
+        p["A"][1][1] = serde_json::json!(a11);
+        let path = dir.join(name);
+        std::fs::write(&path, p.to_string()).unwrap();
+        path
+    };
+    let (v0, v1) = (vertex(0.0, "v0.json"), vertex(1.0, "v1.json"));
+    let report_path = dir.join("report.json");
+    let out = rotorfmu(&["design", "lpv", v0.to_str().unwrap(), v1.to_str().unwrap(), "-o", report_path.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report_path).unwrap()).unwrap();
+    let certified = report["gamma_certified"].as_f64().unwrap();
+    let lower = report["riccati_lower_bound"].as_f64().unwrap();
+    assert!(report["gamma"].as_f64().unwrap() >= lower * (1.0 - 1e-6), "LMI gamma below the vertex Riccati optimum");
+    let segment = report["segment"].as_array().unwrap();
+    assert_eq!(segment.len(), 21);
+    for point in segment {
+        assert!(point["spectral_abscissa"].as_f64().unwrap() < 0.0, "unstable at {point}");
+        assert!(point["norm"].as_f64().unwrap() <= certified * (1.0 + 1e-6), "norm above the certified gamma at {point}");
+        assert!(point["bounded_real_lmi_relative_eigenvalue"].as_f64().unwrap() < 1e-10, "Lyapunov certificate fails at {point}");
+    }
+    assert_eq!(report["controllers"].as_array().unwrap().len(), 2);
+    // A vertex whose control input matrix differs: not a polytope this synthesis accepts.
+    let mut bad = plant.clone();
+    let b = bad["B"][0][1].as_f64().unwrap();
+    bad["B"][0][1] = serde_json::json!(b + 1.0);
+    let bad_path = dir.join("bad.json");
+    std::fs::write(&bad_path, bad.to_string()).unwrap();
+    let out = rotorfmu(&["design", "lpv", v0.to_str().unwrap(), bad_path.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && stderr.contains("B2 differs"), "{stderr}");
+    let out = rotorfmu(&["design", "lpv", dir.join("missing.json").to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && stderr.contains("missing.json"), "{stderr}");
+    let rig = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig.toml");
+    let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "medium"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && stderr.contains("medium"), "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,0 +1,202 @@
+//! `rotorfmu design lpv`: gain-scheduled H-infinity synthesis by LMIs (SPEC 8, thesis 3.5-3.6) on
+//! `rotorsim-lmi`, for a generic polytope of augmented plants or for the rig on [0, Omega_max].
+
+use crate::design::{controller_law, toml_matrix};
+use rotorsim::control::amb_design::{check_loop, plant_with_modes};
+use rotorsim::control::amb_plant::{augmented_plant, balancing_scaling, scale_states, AmbPlantSpec, HinfWeights};
+use rotorsim::control::{hinf_norm, lft_lower, read_plant_json, AugmentedPlant, StateSpace};
+use rotorsim::rotor::{RotorConfig, RotorModel};
+use rotorsim_lmi::lpv::{bounded_real_lmi, interpolate, lpv_synthesis, segment_weights, LmiOptions, LpvDesign};
+use std::path::{Path, PathBuf};
+
+pub const USAGE: &str = "\
+  rotorfmu design lpv <vertex0.json> <vertex1.json> ... [-o <report.json>]
+      Polytopic H-infinity synthesis by LMIs (Clarabel's PSD cone, docs/CONTROL.md): vertex
+      plants in the `design hinf` JSON format sharing B2, C2, D12, D21 (D22 = 0). Reports gamma,
+      the solver status, the vertex controllers and, for two vertices, the scheduled loop at 21
+      points of the segment (stability, norm, the common Lyapunov certificate).
+  rotorfmu design lpv --rotor <rotor.toml> --preset hard|soft [--omega-max W] [--modes N]
+                      [--sample-rate HZ] [--pd-controller <pd.toml>] [--report <r.json>] [-o <controller.toml>]
+      The rig's LPV controller on [0, W] (default 628 rad/s, 4 modes): vertex plants at 0 and W
+      (only A depends on the speed), written as a controller description with [model.lpv]
+      scheduled on the Omega input. Fails with the solver's reasons when no certified design is
+      found (today the case for the rig: docs/CONTROL.md).
+";
+
+fn json_rows(m: &faer::Mat<f64>) -> serde_json::Value {
+    serde_json::Value::Array((0..m.nrows()).map(|r| serde_json::json!((0..m.ncols()).map(|c| m[(r, c)]).collect::<Vec<f64>>())).collect())
+}
+
+fn json_system(s: &StateSpace) -> serde_json::Value {
+    serde_json::json!({ "A": json_rows(&s.a), "B": json_rows(&s.b), "C": json_rows(&s.c), "D": json_rows(&s.d) })
+}
+
+fn design_json(d: &LpvDesign) -> serde_json::Value {
+    serde_json::json!({
+        "gamma": d.gamma,
+        "gamma_certified": d.gamma_controllers,
+        "riccati_lower_bound": d.riccati_lower_bound,
+        "solver_status": d.status,
+        "solver_iterations": d.iterations,
+        "solver_seconds": d.seconds,
+        "problem_scaling": {"frequency_rad_s": d.scaling.frequency, "control": d.scaling.control, "measurement": d.scaling.measurement},
+        "controller_order": d.controllers[0].order(),
+    })
+}
+
+/// The scheduled loop at `points` points of a two-vertex segment: spectral abscissa, norm
+/// (Hamiltonian bisection) and the bounded-real LMI with the common Lyapunov matrix.
+fn segment_checks(vertices: &[AugmentedPlant], design: &LpvDesign, points: usize) -> Result<Vec<serde_json::Value>, String> {
+    let mut out = Vec::new();
+    for k in 0..points {
+        let theta = k as f64 / (points - 1) as f64;
+        let w = segment_weights(theta, 0.0, 1.0);
+        let mut plant = vertices[0].clone();
+        plant.sys.a = &rotorsim::control::dense::scale(&vertices[0].sys.a, w[0]) + &rotorsim::control::dense::scale(&vertices[1].sys.a, w[1]);
+        plant.sys.b = &rotorsim::control::dense::scale(&vertices[0].sys.b, w[0]) + &rotorsim::control::dense::scale(&vertices[1].sys.b, w[1]);
+        plant.sys.c = &rotorsim::control::dense::scale(&vertices[0].sys.c, w[0]) + &rotorsim::control::dense::scale(&vertices[1].sys.c, w[1]);
+        plant.sys.d = &rotorsim::control::dense::scale(&vertices[0].sys.d, w[0]) + &rotorsim::control::dense::scale(&vertices[1].sys.d, w[1]);
+        let controller = interpolate(&design.controllers, &w);
+        let closed = lft_lower(&plant.sys, plant.nu, plant.ny, &controller)?;
+        let abscissa = closed.poles()?.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
+        let norm = if abscissa < 0.0 { Some(hinf_norm(&closed, 1e-6)?.value) } else { None };
+        let certificate = bounded_real_lmi(&closed, &design.lyapunov, design.gamma_controllers)?;
+        out.push(serde_json::json!({"theta": theta, "spectral_abscissa": abscissa, "norm": norm, "bounded_real_lmi_relative_eigenvalue": certificate}));
+    }
+    Ok(out)
+}
+
+fn write_text(output: Option<&Path>, text: &str) -> Result<(), String> {
+    match output {
+        Some(path) => std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display())),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}
+
+/// Entry point: `args` are the words after `design lpv`.
+pub fn main(args: &[String]) -> Result<(), String> {
+    let mut files = Vec::new();
+    let mut options = std::collections::HashMap::new();
+    let mut words = args.iter();
+    while let Some(word) = words.next() {
+        match word.as_str() {
+            "-o" | "--output" | "--rotor" | "--preset" | "--omega-max" | "--modes" | "--sample-rate" | "--pd-controller" | "--report" => {
+                let value = words.next().ok_or_else(|| format!("design lpv: {word} needs a value\n{USAGE}"))?;
+                options.insert(word.as_str(), value.clone());
+            }
+            s if s.starts_with('-') => return Err(format!("design lpv: unknown option '{s}'\n{USAGE}")),
+            s => files.push(PathBuf::from(s)),
+        }
+    }
+    let output = options.get("-o").or(options.get("--output")).map(PathBuf::from);
+    match options.get("--rotor") {
+        Some(rotor) if files.is_empty() => rig(Path::new(rotor), &options, output.as_deref()),
+        Some(_) => Err(format!("design lpv: give vertex plant files or --rotor, not both\n{USAGE}")),
+        None if files.len() >= 1 => generic(&files, output.as_deref()),
+        None => Err(format!("design lpv: no vertex plant files and no --rotor\n{USAGE}")),
+    }
+}
+
+fn generic(files: &[PathBuf], output: Option<&Path>) -> Result<(), String> {
+    let vertices = files
+        .iter()
+        .map(|f| {
+            let text = std::fs::read_to_string(f).map_err(|e| format!("{}: {e}", f.display()))?;
+            read_plant_json(&text).map_err(|e| format!("{}: {e}", f.display()))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let design = lpv_synthesis(&vertices, &LmiOptions::default()).map_err(|e| format!("design lpv: {e}"))?;
+    let mut report = design_json(&design);
+    report["vertices"] = serde_json::json!(files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>());
+    report["controllers"] = serde_json::json!(design.controllers.iter().map(json_system).collect::<Vec<_>>());
+    if vertices.len() == 2 {
+        report["segment"] = serde_json::json!(segment_checks(&vertices, &design, 21)?);
+    }
+    eprintln!("gamma {:.6} (certified {:.6}), {:?}", design.gamma, design.gamma_controllers, design.status);
+    write_text(output, &(serde_json::to_string_pretty(&report).expect("plain numbers") + "\n"))
+}
+
+fn rig(rotor: &Path, options: &std::collections::HashMap<&str, String>, output: Option<&Path>) -> Result<(), String> {
+    let at = |e: String| format!("{}: {e}", rotor.display());
+    let number = |name: &str, default: f64| -> Result<f64, String> {
+        match options.get(name) {
+            Some(v) => v.parse::<f64>().ok().filter(|x| x.is_finite() && *x > 0.0).ok_or_else(|| format!("design lpv: {name} must be a positive number, got '{v}'")),
+            None => Ok(default),
+        }
+    };
+    let preset = options.get("--preset").ok_or_else(|| format!("design lpv --rotor: --preset hard|soft is required\n{USAGE}"))?;
+    let weights = HinfWeights::preset(preset).map_err(|e| format!("design lpv: --preset: {e}"))?;
+    let omega_max = number("--omega-max", 628.0)?;
+    let sample_rate = number("--sample-rate", 8192.0)?;
+    let modes = match options.get("--modes") {
+        Some(v) => v.parse::<usize>().ok().filter(|&m| m > 0).ok_or_else(|| format!("design lpv: --modes must be a positive integer, got '{v}'"))?,
+        None => 4,
+    };
+    let pd_path = PathBuf::from(options.get("--pd-controller").cloned().unwrap_or_else(|| "configs/rig-pd-controller.toml".into()));
+    let (pd_config, _) = controller_law(&pd_path)?;
+    let text = std::fs::read_to_string(rotor).map_err(|e| at(e.to_string()))?;
+    let model = RotorModel::assemble(&RotorConfig::from_toml(&text).map_err(at)?).map_err(at)?;
+    let spec = AmbPlantSpec::thesis_rig(0.0);
+    // Vertices at 0 and omega_max: the reduced plant at rest with the gyroscopic term fed back
+    // (Fig. 3.19), so only A depends on the speed; one state scaling for both.
+    let mut vertices = [0.0, omega_max]
+        .iter()
+        .map(|&w| augmented_plant(&plant_with_modes(&model, &spec, modes, w).map_err(at)?, &weights))
+        .collect::<Result<Vec<_>, _>>()?;
+    let scaling = balancing_scaling(&vertices[0].sys.a);
+    for v in &mut vertices {
+        v.sys = scale_states(&v.sys, &scaling);
+    }
+    let started = std::time::Instant::now();
+    let design = lpv_synthesis(&vertices, &LmiOptions::default()).map_err(|e| {
+        format!(
+            "design lpv: no certified LPV controller for {} on [0, {omega_max}] rad/s ({modes} modes, preset {preset}, augmented order {}) after {:.0} s: {e}",
+            rotor.display(),
+            vertices[0].sys.order(),
+            started.elapsed().as_secs_f64()
+        )
+    })?;
+    // The scheduled loop on a speed grid of the design model.
+    let mut checks = Vec::new();
+    for k in 0..=20 {
+        let speed = omega_max * k as f64 / 20.0;
+        let controller = interpolate(&design.controllers, &segment_weights(speed, 0.0, omega_max));
+        let c = check_loop(&model, &spec, modes, speed, &controller).map_err(at)?;
+        checks.push(serde_json::json!({"speed_rad_s": speed, "max_real_part": c.max_real_part, "peak_sigma_H_m_per_N": if c.peak_h.is_finite() { serde_json::json!(c.peak_h) } else { serde_json::Value::Null }}));
+    }
+    let mut report = design_json(&design);
+    report["rotor"] = serde_json::json!(rotor.display().to_string());
+    report["preset"] = serde_json::json!(preset);
+    report["omega_max_rad_s"] = serde_json::json!(omega_max);
+    report["modes"] = serde_json::json!(modes);
+    report["checks"] = serde_json::json!(checks);
+    if let Some(path) = options.get("--report") {
+        std::fs::write(path, serde_json::to_string_pretty(&report).expect("plain numbers") + "\n").map_err(|e| format!("{path}: {e}"))?;
+    }
+    let mut out = format!(
+        "# LPV H-infinity controller of the thesis rig (SPEC 8), preset \"{preset}\", on [0, {omega_max}] rad/s, {modes} modes;\n# gamma {:.6} (certified {:.6}). Generated by rotorfmu design lpv.\nfmu = \"controller\"\nmodel_name = \"Thesis rig LPV H-infinity ({preset}), gamma {:.4}, {} states, {} Hz\"\n\n[model]\nsample_rate = {sample_rate:?}\n\n",
+        design.gamma,
+        design.gamma_controllers,
+        design.gamma_controllers,
+        design.controllers[0].order(),
+        sample_rate
+    );
+    for s in &pd_config.sensors {
+        out.push_str(&format!("[[model.sensors]]\nname = \"{}\"\naxis_angle = {:?}\n\n", s.name, s.axis_angle));
+    }
+    for a in &pd_config.actuators {
+        out.push_str(&format!("[[model.actuators]]\nname = \"{}\"\n\n", a.name));
+    }
+    out.push_str(&format!("[model.lpv]\nspeeds = [0.0, {omega_max:?}]\n\n"));
+    for k in &design.controllers {
+        out.push_str("[[model.lpv.vertices]]\ndomain = \"continuous\"\n");
+        for (name, m) in [("A", &k.a), ("B", &k.b), ("C", &k.c), ("D", &k.d)] {
+            out.push_str(&toml_matrix(name, m));
+        }
+        out.push('\n');
+    }
+    write_text(output, &out)
+}
