@@ -1,25 +1,67 @@
 #!/usr/bin/env python3
-"""Writes FMI cross-check reference data for one FMU with fmpy, for `rotorfmu verify --ref`:
-<Model>_in.csv (inputs), <Model>_ref.opt (StartTime, StopTime, StepSize, RelTol) and
-<Model>_ref.csv (fmpy's simulate_fmu result with those inputs, every output).
+"""Writes FMI cross-check reference data for the default FMUs with fmpy, for `rotorfmu verify --ref`
+and tests/test_regression.py: per FMU <Model>_in.csv (inputs), <Model>_ref.opt (StartTime, StopTime,
+StepSize, RelTol) and <Model>_ref.csv (fmpy's simulate_fmu result with those inputs).
 
-    .venv/bin/python scripts/make_reference.py [--fmu target/fmu/amb.fmu] [--out tests/regression/amb]
+    .venv/bin/python scripts/make_reference.py --all            # every scenario of SCENARIOS
+    .venv/bin/python scripts/make_reference.py --name rig_pd    # one of them
+        [--fmu-dir target/fmu] [--out-dir tests/regression]
 
-The default is the bearing FMU of scripts/build-fmus over 20 ms at its 8192 Hz DefaultExperiment
-step: a 1 A step of i_z at 5 ms (a time event: the repeated time row), a ramp of i_y to -0.5 A
-between 10 and 15 ms (interpolated by fmpy at every communication point) and a displacement rz
-of 0.1 mm from 12 ms, so every input path and both outputs move. Regenerate only when the
-bearing's physics is meant to change; the committed data is the regression reference.
+Each scenario (the SCENARIOS table below) runs target/fmu/<name>.fmu and writes
+tests/regression/<name>/. What each one exercises: tests/regression/README.md. Regenerate only
+when the FMU's behaviour is meant to change; the committed data is the regression reference.
+
+The amb scenario is the original one of this script, unchanged (tests/test_verify.py checks it bit
+for bit): 20 ms at the 8192 Hz DefaultExperiment step, a 1 A step of i_z at 5 ms (a time event:
+the repeated time row), a ramp of i_y to -0.5 A between 10 and 15 ms (interpolated by fmpy at
+every communication point) and a displacement rz of 0.1 mm from 12 ms, so every input path and
+both outputs move.
 """
 
 import argparse
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable, Optional
 
 import numpy as np
 from fmpy import read_model_description, simulate_fmu
 from fmpy.util import write_csv
 
 ROOT = Path(__file__).resolve().parent.parent
+REL_TOL = 1e-6
+CONTROLLER_STEP = 1.0 / 8192.0   # the controllers' sample rate: one sample per communication step
+ROTOR_STEP = 1.0 / 2048.0        # coarser than the 8192 Hz default: the rotor step is exact for held inputs
+
+
+def table(names, rows):
+    """Input table: rows of (time, *values); a repeated time is a time event (value before, after)."""
+    return np.array(rows, dtype=[(n, np.float64) for n in ["time", *names]])
+
+
+def events_table(names, initial, events, stop_time):
+    """Piecewise-constant inputs: initial values, then (time, input, value) events, sorted by
+    time, each a repeated time row (before, after); held to stop_time. Events at or past
+    stop_time are left out."""
+    values = dict(initial)
+    rows = [(0.0, *(values[n] for n in names))]
+    for t, name, value in sorted(events, key=lambda e: e[0]):
+        if t >= stop_time:
+            continue
+        rows.append((t, *(values[n] for n in names)))
+        values[name] = value
+        rows.append((t, *(values[n] for n in names)))
+    rows.append((stop_time, *(values[n] for n in names)))
+    return table(names, rows)
+
+
+def sampled(names, times, functions):
+    """Input table sampled from functions of time (fmpy interpolates linearly between the rows)."""
+    return table(names, [(t, *(f(t) for f in functions)) for t in times])
+
+
+def smooth_step(t0, rise, height):
+    """0 before t0, height after t0 + rise, a linear ramp between."""
+    return lambda t: height * min(max((t - t0) / rise, 0.0), 1.0)
 
 
 def amb_inputs():
@@ -34,32 +76,148 @@ def amb_inputs():
         (0.015, 1.0, -0.5, 1e-4, 0.0),
         (0.020, 1.0, -0.5, 1e-4, 0.0),
     ]
-    names = ["time", "i_z", "i_y", "rz", "ry"]
-    return np.array(rows, dtype=[(n, np.float64) for n in names])
+    return table(["i_z", "i_y", "rz", "ry"], rows)
+
+
+def contact_inputs(clearance):
+    """The journal on a polygonal path into the ring and out again, velocities the matching
+    slopes (a time event at each corner), so the penetration rate acts in the damping term:
+    approach to 50 um short of the clearance at 4 ms, press in to 40 um beyond it in z at 8 ms,
+    slide along -y to 300 um at 14 ms (the contact angle turns, the penetration grows), withdraw
+    to 150 um inside the clearance at 20 ms (contact lost on the way). Omega 150 rad/s, reversed
+    to -150 rad/s at 11 ms while in contact (the friction force changes sign)."""
+    corners = [  # time, rz, ry
+        (0.0, 0.0, 0.0),
+        (0.004, clearance - 50e-6, 0.0),
+        (0.008, clearance + 40e-6, 0.0),
+        (0.014, clearance + 40e-6, -300e-6),
+        (0.020, clearance - 150e-6, -300e-6),
+    ]
+    rows = []
+    for (t0, z0, y0), (t1, z1, y1) in zip(corners, corners[1:]):
+        vz, vy = (z1 - z0) / (t1 - t0), (y1 - y0) / (t1 - t0)
+        rows += [(t0, z0, y0, vz, vy), (t1, z1, y1, vz, vy)]   # t1 repeats at the next segment: an event
+    reversal = 0.011
+    rows = [(t, z, y, vz, vy, 150.0 if t < reversal else -150.0) for t, z, y, vz, vy in rows]
+    i = next(k for k, row in enumerate(rows) if row[0] > reversal)   # inside the slide segment
+    t0, z0, y0, vz, vy, _ = rows[i - 1]
+    at = (reversal, z0 + vz * (reversal - t0), y0 + vy * (reversal - t0), vz, vy)
+    rows[i:i] = [(*at, 150.0), (*at, -150.0)]
+    return table(["rz", "ry", "vz", "vy", "Omega"], rows)
+
+
+def controller_inputs():
+    """Sensor displacements, each axis differently so the four channels can be told apart:
+    s5.rz a 20 um step at 2 ms, s5.ry a 10 um sine at 150 Hz, s11.rz a -15 um step at 12 ms,
+    s11.ry a 5 um sine at 60 Hz starting at 6 ms. The steps rise over 1 ms: a jump would give a
+    derivative kick many times the rest of the signal, and the band (10 % of a signal's range)
+    would then hide everything else. Sampled at the controller rate."""
+    times = np.arange(0, 241) * CONTROLLER_STEP   # to 29.3 ms, past the 25 ms stop time
+    return sampled(["s5.rz", "s5.ry", "s11.rz", "s11.ry"], times, [
+        smooth_step(2e-3, 1e-3, 20e-6),
+        lambda t: 10e-6 * np.sin(2 * np.pi * 150 * t),
+        smooth_step(12e-3, 1e-3, -15e-6),
+        lambda t: 5e-6 * np.sin(2 * np.pi * 60 * (t - 6e-3)) if t >= 6e-3 else 0.0,
+    ])
+
+
+def rig_rotor_inputs(force, until):
+    """The free rig (no bearings, no gravity in the rotor FMU) at 151 rad/s, the H-infinity design
+    speed: a force of `force` N on nde.Fz from 10 ms to `until` (time events), a force on
+    amb_de.Fy from 20 ms, a mass loss on disk4 (eps 0 -> 0.1 mm at 40 ms, phase 0.5 rad), and a
+    speed step to 160 rad/s at 70 ms (new exact matrices, the one-step angular acceleration)."""
+    names = ["Omega", "disk4.eps", "disk4.eps_phase", "nde.Fz", "amb_de.Fy"]
+    events = [  # (time, input, value after)
+        (0.010, "nde.Fz", force), (until, "nde.Fz", 0.0), (0.020, "amb_de.Fy", -20.0),
+        (0.040, "disk4.eps", 1e-4), (0.070, "Omega", 160.0)]
+    return events_table(names, {"Omega": 151.0, "disk4.eps": 0.0, "disk4.eps_phase": 0.5, "nde.Fz": 0.0, "amb_de.Fy": 0.0},
+                        events, 0.1)
+
+
+def disk_rotor_inputs(eps_loss):
+    """The disk system (50 kg on 1 MN/m, 22.5 Hz) at 180 rad/s: a 2 kN force pulse on disk.Fz from
+    5 to 7 ms, a mass loss (disk.eps 0 -> eps_loss at 30 ms), a 0.1 mm housing step base.rz at
+    90 ms (the direct feedthrough of the relative outputs) with base.vz zero, and aux.Fy -200 N
+    from 110 ms."""
+    names = ["Omega", "disk.eps", "disk.Fz", "aux.Fy", "base.rz"]
+    events = [(0.005, "disk.Fz", 2000.0), (0.007, "disk.Fz", 0.0), (0.030, "disk.eps", eps_loss),
+              (0.090, "base.rz", 1e-4), (0.110, "aux.Fy", -200.0)]
+    return events_table(names, {"Omega": 180.0, "disk.eps": 0.0, "disk.Fz": 0.0, "aux.Fy": 0.0, "base.rz": 0.0}, events, 0.15)
+
+
+def disk_contact_inputs():
+    """The disk system with its 0.8 mm auxiliary bearing at 180 rad/s: a 2 kN force on disk.Fz
+    from 5 ms (twice the 0.8 kN that takes the 1 MN/m suspension to the clearance: impacts, then
+    bouncing contact with friction) and a mass loss of 1 mm at 60 ms (three times the 0.33 mm
+    that reaches the clearance in steady state on its own) that throws the orbit around the ring."""
+    names = ["Omega", "disk.eps", "disk.Fz"]
+    events = [(0.005, "disk.Fz", 2000.0), (0.060, "disk.eps", 1e-3)]
+    return events_table(names, {"Omega": 180.0, "disk.eps": 0.0, "disk.Fz": 0.0}, events, 0.15)
+
+
+@dataclass
+class Scenario:
+    inputs: Callable[[], np.ndarray]
+    stop_time: float
+    step_size: Optional[float] = None     # None: the DefaultExperiment step
+    outputs: Optional[list] = None        # None: every output
+
+
+def rz_ry(*stations):
+    return [f"{s}.{c}" for s in stations for c in ("rz", "ry")]
+
+
+RIG_OUTPUTS = rz_ry("coupling", "amb_de", "s5", "s11", "amb_nde", "nde", "disk1", "disk4") + ["nde.vz", "nde.vy", "phi"]
+CONTACT_CLEARANCE = {"contact": 0.825e-3, "contact_disk": 0.8e-3}   # configs/contact-rig-nde.toml, contact-disk.toml
+
+SCENARIOS = {
+    "amb": Scenario(amb_inputs, 0.02),
+    "contact": Scenario(lambda: contact_inputs(CONTACT_CLEARANCE["contact"]), 0.02, 1e-4),
+    "contact_disk": Scenario(lambda: contact_inputs(CONTACT_CLEARANCE["contact_disk"]), 0.02, 1e-4),
+    "rig_pd": Scenario(controller_inputs, 0.025, CONTROLLER_STEP),
+    "rig_hinf_hard": Scenario(controller_inputs, 0.025, CONTROLLER_STEP),
+    "rig_hinf_soft": Scenario(controller_inputs, 0.025, CONTROLLER_STEP),
+    # rig_rotor: a 100 N pulse of 2 ms; rig_contact_rotor: 2 kN held, pressing nde into its
+    # 0.825 mm ring from 15 ms on (the free rotor has nothing else to hold it): repeated contact.
+    "rig_rotor": Scenario(lambda: rig_rotor_inputs(100.0, 0.012), 0.1, ROTOR_STEP, RIG_OUTPUTS),
+    "rig_contact_rotor": Scenario(lambda: rig_rotor_inputs(2000.0, 1.0), 0.1, ROTOR_STEP,
+                                  RIG_OUTPUTS + ["nde.Fcz", "nde.Fcy", "nde.Fr", "nde.in_contact"]),
+    "disk_rotor": Scenario(lambda: disk_rotor_inputs(1e-4), 0.15, ROTOR_STEP),
+    "disk_contact_rotor": Scenario(disk_contact_inputs, 0.15, ROTOR_STEP),
+}
+
+
+def write_reference(name, fmu, out):
+    scenario = SCENARIOS[name]
+    md = read_model_description(str(fmu))
+    model = md.coSimulation.modelIdentifier
+    step_size = scenario.step_size if scenario.step_size is not None else float(md.defaultExperiment.stepSize)
+    outputs = scenario.outputs or [v.name for v in md.modelVariables if v.causality == "output"]
+    inputs = scenario.inputs()
+
+    result = simulate_fmu(str(fmu), start_time=0.0, stop_time=scenario.stop_time, output_interval=step_size,
+                          input=inputs, output=outputs, relative_tolerance=REL_TOL)
+    # Booleans as 0/1: fmpy's read_csv (and the cross-check layout) expects numbers, not True/False.
+    if any(result.dtype[n] == np.bool_ for n in result.dtype.names):
+        result = result.astype([(n, np.float64) for n in result.dtype.names])
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(str(out / f"{model}_in.csv"), inputs)
+    write_csv(str(out / f"{model}_ref.csv"), result)
+    (out / f"{model}_ref.opt").write_text(
+        f"StartTime, 0.0\nStopTime, {scenario.stop_time!r}\nStepSize, {step_size!r}\nRelTol, {REL_TOL!r}\n")
+    print(f"wrote {out}/{model}_{{in,ref}}.csv, {model}_ref.opt: {len(result)} rows of {', '.join(outputs)}")
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--fmu", type=Path, default=ROOT / "target" / "fmu" / "amb.fmu")
-    parser.add_argument("--out", type=Path, default=ROOT / "tests" / "regression" / "amb")
-    parser.add_argument("--stop-time", type=float, default=0.02)
+    which = parser.add_mutually_exclusive_group(required=True)
+    which.add_argument("--all", action="store_true", help="every scenario")
+    which.add_argument("--name", choices=sorted(SCENARIOS), help="one FMU's scenario")
+    parser.add_argument("--fmu-dir", type=Path, default=ROOT / "target" / "fmu")
+    parser.add_argument("--out-dir", type=Path, default=ROOT / "tests" / "regression")
     args = parser.parse_args()
-
-    md = read_model_description(str(args.fmu))
-    model = md.coSimulation.modelIdentifier
-    step = float(md.defaultExperiment.stepSize)
-    outputs = [v.name for v in md.modelVariables if v.causality == "output"]
-    inputs = amb_inputs()
-    rel_tol = 1e-6
-
-    result = simulate_fmu(str(args.fmu), start_time=0.0, stop_time=args.stop_time, output_interval=step,
-                          input=inputs, output=outputs, relative_tolerance=rel_tol)
-    args.out.mkdir(parents=True, exist_ok=True)
-    write_csv(str(args.out / f"{model}_in.csv"), inputs)
-    write_csv(str(args.out / f"{model}_ref.csv"), result)
-    (args.out / f"{model}_ref.opt").write_text(
-        f"StartTime, 0.0\nStopTime, {args.stop_time!r}\nStepSize, {step!r}\nRelTol, {rel_tol!r}\n")
-    print(f"wrote {args.out}/{model}_{{in,ref}}.csv, {model}_ref.opt: {len(result)} rows of {', '.join(outputs)}")
+    for name in (sorted(SCENARIOS) if args.all else [args.name]):
+        write_reference(name, args.fmu_dir / f"{name}.fmu", args.out_dir / name)
 
 
 if __name__ == "__main__":
