@@ -146,12 +146,14 @@ def disk_rotor_inputs(eps_loss):
 
 
 def disk_contact_inputs():
-    """The disk system with its 0.8 mm auxiliary bearing at 180 rad/s: a 2 kN force on disk.Fz
-    from 5 ms (twice the 0.8 kN that takes the 1 MN/m suspension to the clearance: impacts, then
-    bouncing contact with friction) and a mass loss of 1 mm at 60 ms (three times the 0.33 mm
-    that reaches the clearance in steady state on its own) that throws the orbit around the ring."""
+    """The disk system with its 0.8 mm auxiliary bearing at 180 rad/s: a 5 kN force on disk.Fz
+    from 5 ms (six times the 0.8 kN that takes the 1 MN/m suspension to the clearance: impacts
+    settling into contact with friction) and a mass loss of 1 mm at 60 ms (three times the
+    0.33 mm that reaches the clearance in steady state on its own). In contact over about 40 %
+    of the run: a contact force nonzero in fewer than 10 % of the samples could never fail the
+    band rule (more than 10 % outliers)."""
     names = ["Omega", "disk.eps", "disk.Fz"]
-    events = [(0.005, "disk.Fz", 2000.0), (0.060, "disk.eps", 1e-3)]
+    events = [(0.005, "disk.Fz", 5000.0), (0.060, "disk.eps", 1e-3)]
     return events_table(names, {"Omega": 180.0, "disk.eps": 0.0, "disk.Fz": 0.0}, events, 0.15)
 
 
