@@ -1,0 +1,94 @@
+"""Regression references (tests/regression/<name>/, written by scripts/make_reference.py): each built
+target/fmu/<name>.fmu, rerun with fmpy on the reference's opt and in files, lies within the FMI
+cross-check band of its committed result (fmpy.cross_check.validate_result), and a perturbed copy
+of a reference is refused, so the comparison is not vacuous.
+
+Run through scripts/test, which builds target/fmu/*.fmu first. Regenerate a reference only when a
+change of the FMU's behaviour is intended: tests/regression/README.md.
+"""
+
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.cross_check import validate_result, validate_signal
+from fmpy.util import read_csv, read_ref_opt_file
+
+ROOT = Path(__file__).resolve().parent.parent
+REGRESSION = ROOT / "tests" / "regression"
+CASES = sorted(d.name for d in REGRESSION.iterdir() if d.is_dir())
+# validate_result's limit: a signal fails with more than 10 % of its samples outside the band.
+MAX_OUTLIER_FRACTION = 0.1
+# The change a reference must notice, as a fraction of the signal's range (test below).
+PERTURBATION = 0.2
+
+
+def reference_files(name):
+    """(<Model>_ref.opt, <Model>_ref.csv, <Model>_in.csv or None) of a regression folder."""
+    folder = REGRESSION / name
+    opts = list(folder.glob("*_ref.opt"))
+    assert len(opts) == 1, f"{folder}: expected one *_ref.opt, found {opts}"
+    model = opts[0].name[: -len("_ref.opt")]
+    inputs = folder / f"{model}_in.csv"
+    return opts[0], folder / f"{model}_ref.csv", inputs if inputs.exists() else None
+
+
+@lru_cache(maxsize=None)
+def rerun(name):
+    """(options, reference, result): the FMU simulated as the cross-check prescribes, the
+    communication step being StepSize, recording the reference's signals."""
+    opt_file, ref_file, in_file = reference_files(name)
+    options = read_ref_opt_file(str(opt_file))
+    reference = read_csv(str(ref_file))
+    result = simulate_fmu(str(ROOT / "target" / "fmu" / f"{name}.fmu"),
+                          start_time=options["StartTime"], stop_time=options["StopTime"],
+                          output_interval=options["StepSize"], relative_tolerance=options["RelTol"],
+                          input=read_csv(str(in_file)) if in_file else None,
+                          output=list(reference.dtype.names[1:]))
+    return options, reference, result
+
+
+def outlier_fractions(result, reference, t_start, t_stop):
+    """Per reference signal, the fraction of result samples outside fmpy's band (validate_result
+    stops at the first failing signal; this lists them all for the failure message)."""
+    fractions = {}
+    for signal in reference.dtype.names[1:]:
+        _, _, _, outliers = validate_signal(t=result["time"], y=result[signal], t_ref=reference["time"],
+                                            y_ref=reference[signal], t_start=t_start, t_stop=t_stop)
+        fractions[signal] = float(np.sum(outliers)) / len(outliers)
+    return fractions
+
+
+def test_every_default_fmu_has_a_reference():
+    fmus = sorted(f.stem for f in (ROOT / "target" / "fmu").glob("*.fmu"))
+    assert fmus, "no FMUs in target/fmu: run scripts/build-fmus"
+    assert CASES == fmus
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_rerun_lies_within_the_band_of_the_reference(name):
+    options, reference, result = rerun(name)
+    t_start, t_stop = options["StartTime"], options["StopTime"]
+    failing = {s: f for s, f in outlier_fractions(result, reference, t_start, t_stop).items() if f > MAX_OUTLIER_FRACTION}
+    assert failing == {}, f"signals with more than 10 % outliers: {failing}"
+    assert validate_result(result, reference, t_start, t_stop) is None
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_every_signal_of_the_reference_is_compared(name):
+    """Each reference signal in turn, offset in memory by PERTURBATION of its range (twice the
+    band's half-width of 10 % of the range): validate_result must name it. An offset and not a
+    scaling: the band scales with the signal, so a 5 % gain change goes unseen by this rule
+    (tests/regression/README.md gives the smallest detected scale per signal), and a scaled
+    contact force that is nonzero in under 10 % of the samples could never fail."""
+    options, reference, result = rerun(name)
+    unnoticed = []
+    for signal in reference.dtype.names[1:]:
+        perturbed = reference.copy()
+        perturbed[signal] = perturbed[signal] + PERTURBATION * np.ptp(reference[signal])
+        problem = validate_result(result, perturbed, options["StartTime"], options["StopTime"])
+        if problem is None or f'"{signal}"' not in problem:
+            unnoticed.append((signal, problem))
+    assert unnoticed == [], f"perturbations not reported as such: {unnoticed}"
