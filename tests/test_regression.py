@@ -79,10 +79,11 @@ def test_rerun_lies_within_the_band_of_the_reference(name):
 @pytest.mark.parametrize("name", CASES)
 def test_every_signal_of_the_reference_is_compared(name):
     """Each reference signal in turn, offset in memory by PERTURBATION of its range (twice the
-    band's half-width of 10 % of the range): validate_result must name it. An offset and not a
-    scaling: the band scales with the signal, so a 5 % gain change goes unseen by this rule
-    (tests/regression/README.md gives the smallest detected scale per signal), and a scaled
-    contact force that is nonzero in under 10 % of the samples could never fail."""
+    band's widening of 10 % of the range on either side): validate_result must name it. A
+    signal that does not move (range 0, offset 0) is reported too: every recorded output must
+    move. An offset and not a scaling: the band scales with the signal, so no 5 % gain change is
+    seen by this rule, and scaling a spiky contact force is never seen, the band's 21-point
+    minimum / maximum already spanning 0 to the peak (tests/regression/README.md, measured)."""
     options, reference, result = rerun(name)
     unnoticed = []
     for signal in reference.dtype.names[1:]:
