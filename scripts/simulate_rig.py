@@ -28,18 +28,17 @@ STEP_NS = 100_000  # 10 kHz communication; the controller samples at its own 819
 OUTPUTS = ["nde.rz", "nde.ry", "amb_de.rz", "amb_nde.rz", "s11.rz"]
 
 
-def simulate(duration=0.5, pulse=100.0, pulse_length=0.015, record=True):
-    """Runs the closed loop; returns (times, rows of OUTPUTS + the four currents, wall seconds)."""
+def wire_rig_by_hand(controller="rig_pd"):
+    """The closed loop wired in Python, without the SSP: returns (execution, slave index by
+    instance name, variable references by instance and name). The controller instance is "pd"."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimManipulator import CosimManipulator
-    from libcosimpy.CosimObserver import CosimObserver
     from libcosimpy.CosimSlave import CosimLocalSlave
 
     log_output_level(CosimLogLevel.WARNING)
     ex = CosimExecution.from_step_size(step_size=STEP_NS)
     slave = {}
-    for name, fmu in [("rotor", "rig_rotor"), ("amb_de", "amb"), ("amb_nde", "amb"), ("pd", "rig_pd")]:
+    for name, fmu in [("rotor", "rig_rotor"), ("amb_de", "amb"), ("amb_nde", "amb"), ("pd", controller)]:
         slave[name] = ex.add_local_slave(local_slave=CosimLocalSlave(fmu_path=str(FMUS / f"{fmu}.fmu"), instance_name=name))
     refs = {name: {v.name.decode(): v.reference for v in ex.slave_variables(index)} for name, index in slave.items()}
 
@@ -54,7 +53,15 @@ def simulate(duration=0.5, pulse=100.0, pulse_length=0.015, record=True):
             connect("rotor", f"{sensor}.r{axis}", "pd", f"{sensor}.r{axis}")
             connect("pd", f"{bearing}.i_{axis}", bearing, f"i_{axis}")
         assert ex.real_initial_value(slave[bearing], refs[bearing]["i_g"], 0.0)
+    return ex, slave, refs
 
+
+def simulate(duration=0.5, pulse=100.0, pulse_length=0.015, record=True):
+    """Runs the closed loop; returns (times, rows of OUTPUTS + the four currents, wall seconds)."""
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+
+    ex, slave, refs = wire_rig_by_hand()
     observer = CosimObserver.create_last_value()
     ex.add_observer(observer=observer)
     manipulator = CosimManipulator.create_override()
