@@ -1,0 +1,351 @@
+#!/usr/bin/env python3
+"""The thesis rig's mass-loss experiment (thesis 3.4.2, SPEC 11) in libcosim, loaded from the rig's
+SSP archive (target/ssp/rig_*.ssp, `rotorfmu system`, scripts/build-fmus): the rotor spins at a
+held speed Omega, balanced, and at t_loss the non-driven-end disk (disk4, docs/RIG.md) loses
+200 g cm, a step of its unbalance eccentricity eps = 2e-3 kg m / 12.95 kg = 154 um.
+
+The main job (`scripts/run-rig` runs this file after building the FMUs and SSPs):
+
+    .venv/bin/python scripts/rig_scenarios.py [--system target/ssp/rig_pd.ssp] [--omega 125]
+        [--duration 2] [--mass-loss-time 0.5] [--out target/run-rig]
+
+writes mass_loss.csv (time, sensor, bearing and non-driven-end displacements rz/ry, the four
+coil currents), displacement.png (over time) and orbits.png (ry against rz before and after the
+mass loss) into the output folder, and prints the real-time factor and the steady orbit
+amplitudes. scripts/scenario_mass_loss.py runs the same code for PD and both H-infinity
+controllers at 125 and 151 rad/s.
+"""
+
+import argparse
+import csv
+import math
+import re
+import sys
+import time
+import tomllib
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+SSP_DIR = ROOT / "target" / "ssp"
+DEFAULT_SYSTEM = SSP_DIR / "rig_pd.ssp"
+DEFAULT_OUT = ROOT / "target" / "run-rig"
+
+MASS_LOSS_DISK = "disk4"  # the overhung disk at the non-driven end (node 14, docs/RIG.md)
+# 200 g cm (thesis 3.4.2) = 0.2 kg x 0.01 m = 2e-3 kg m, so eps = 154 um on the 12.95 kg disk. The
+# thesis's own pairs agree: 520 g cm "causes a mass eccentricity of 0.4 mm" (4.6), 650 g cm 0.5 mm.
+MASS_LOSS_KG_M = 0.2 * 0.01
+STATIONS = ["s5", "s11", "amb_de", "amb_nde", "nde"]  # sensors, magnets, non-driven end
+ROTOR_OUTPUTS = [f"{station}.r{axis}" for station in STATIONS for axis in "zy"]
+CURRENTS = [f"{bearing}.i_{axis}" for bearing in ("amb_de", "amb_nde") for axis in "zy"]
+COLUMNS = ROTOR_OUTPUTS + CURRENTS
+BEARING_INSTANCES = {"rotor", "amb_de", "amb_nde"}
+
+
+def _read_toml(path):
+    with open(path, "rb") as fh:
+        return tomllib.load(fh)
+
+
+def disk_mass(disk=MASS_LOSS_DISK):
+    """The disk's mass from the rig's description file, the one rig_rotor.fmu is built from."""
+    for entry in _read_toml(ROOT / "configs" / "rig.toml")["model"]["disks"]:
+        if entry["name"] == disk:
+            return float(entry["mass"])
+    raise ValueError(f"configs/rig.toml has no disk named {disk!r}")
+
+
+# Beyond the magnets' nominal air gap the rotor would be on the auxiliary bearings, which are not
+# in this loop: a run that gets there has diverged (the bearing model is meaningless past it).
+AIR_GAP = float(_read_toml(ROOT / "configs" / "thesis-amb.toml")["parameters"]["s0"])  # the bearing amb.fmu is built from
+
+
+@dataclass
+class OpenedSystem:
+    """A libcosim execution of the rig, however it was built (from an SSP or wired by hand)."""
+
+    execution: object
+    index: dict  # slave index by instance name
+    refs: dict  # value reference by instance name, then variable name
+    step_seconds: float
+    controller: str  # the controller's instance name ("pd", "hinf")
+    name: str
+
+
+def ssp_step_seconds(ssp_path):
+    """The communication step from the SSD's OSP annotation, which libcosim itself uses."""
+    with zipfile.ZipFile(ssp_path) as archive:
+        ssd = archive.read("SystemStructure.ssd").decode()
+    match = re.search(r'baseStepSize="([^"]+)"', ssd)
+    if not match:
+        raise ValueError(f"{ssp_path}: no osp:FixedStepAlgorithm baseStepSize in SystemStructure.ssd")
+    return float(match.group(1))
+
+
+def open_ssp(ssp_path):
+    """Loads the system from its SSP archive in libcosim (libcosim reads the SSD itself)."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    ssp_path = Path(ssp_path)
+    if not ssp_path.is_file():
+        raise FileNotFoundError(f"{ssp_path}: no such SSP archive (scripts/build-fmus writes target/ssp/)")
+    log_output_level(CosimLogLevel.WARNING)
+    execution = CosimExecution.from_ssp_file(str(ssp_path))
+    index = {s.name.decode(): s.index for s in execution.slave_infos()}
+    refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for n, i in index.items()}
+    controllers = sorted(set(index) - BEARING_INSTANCES)
+    if len(controllers) != 1 or not BEARING_INSTANCES <= set(index):
+        raise ValueError(f"{ssp_path}: expected instances rotor, amb_de, amb_nde and one controller, found {sorted(index)}")
+    return OpenedSystem(execution, index, refs, ssp_step_seconds(ssp_path), controllers[0], ssp_path.stem)
+
+
+@dataclass
+class MassLossRun:
+    system: str
+    omega: float
+    duration: float
+    mass_loss_time: float
+    eccentricity: float  # [m] the step of disk4.eps
+    time: np.ndarray  # [s] the end of each communication step
+    values: np.ndarray  # one row per step, COLUMNS
+    wall_seconds: float
+    status: str = "ok"  # or "unstable"
+    reason: str = ""
+    extra: dict = field(default_factory=dict)
+
+    def column(self, name):
+        return self.values[:, COLUMNS.index(name)]
+
+    def radius(self, station):
+        return np.hypot(self.column(f"{station}.rz"), self.column(f"{station}.ry"))
+
+    @property
+    def real_time_factor(self):
+        return (self.time[-1] if len(self.time) else 0.0) / self.wall_seconds
+
+    def revolution(self):
+        return 2 * math.pi / self.omega
+
+    def window_before(self):
+        """The last two revolutions before the mass loss (the orbit it started from)."""
+        return (self.time > self.mass_loss_time - 2 * self.revolution()) & (self.time <= self.mass_loss_time)
+
+    def window_after(self):
+        """The last two revolutions of the run: the response after the transient has had the
+        longest time to settle (a lightly damped loop may still ring there: see overshoot)."""
+        return self.time > self.time[-1] - 2 * self.revolution()
+
+    def steady_amplitude_before(self, station):
+        window = self.window_before()
+        return float(self.radius(station)[window].max()) if window.any() else float("nan")
+
+    def steady_amplitude_after(self, station):
+        return float(self.radius(station)[self.window_after()].max())
+
+    def peak_after(self, station):
+        return float(self.radius(station)[self.time > self.mass_loss_time].max())
+
+    def growth(self, station):
+        """How much the orbit still grew over the last two revolutions, against the two before
+        them, less 1: near 0 once settled; a slowly diverging loop (or a lightly damped mode
+        still building up) shows here before it leaves the air gap."""
+        earlier = (self.time > self.time[-1] - 4 * self.revolution()) & ~self.window_after()
+        return self.steady_amplitude_after(station) / float(self.radius(station)[earlier].max()) - 1.0
+
+    def overshoot(self, station):
+        """Peak orbit radius after the mass loss over the steady one, less 1 (thesis 3.4.2)."""
+        return self.peak_after(station) / self.steady_amplitude_after(station) - 1.0
+
+
+class ProgressBar:
+    """A one-line progress bar on stderr (the runs take from seconds to minutes)."""
+
+    def __init__(self, total, label, width=30, stream=sys.stderr):
+        self.total, self.label, self.width, self.stream = total, label, width, stream
+        self.shown = -1
+        self.start = time.perf_counter()
+
+    def update(self, done):
+        percent = int(100 * done / self.total)
+        if percent == self.shown:
+            return
+        self.shown = percent
+        filled = self.width * done // self.total
+        elapsed = time.perf_counter() - self.start
+        self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (self.width - filled)}] {percent:3d}% {elapsed:5.1f} s")
+        self.stream.flush()
+
+    def close(self):
+        self.stream.write("\n")
+        self.stream.flush()
+
+
+def run_mass_loss(system=DEFAULT_SYSTEM, omega=125.0, duration=2.0, mass_loss_time=0.5, mass_loss=MASS_LOSS_KG_M,
+                  progress=True, opened=None):
+    """Runs the mass-loss experiment; `system` is an SSP path, or `opened` an OpenedSystem built
+    otherwise (the hand-wired reference). Records every communication step. A run that leaves the
+    air gap, goes non-finite or whose step fails stops there with status "unstable"."""
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+
+    if opened is None:
+        opened = open_ssp(system)
+    if not 0.0 <= mass_loss_time < duration:
+        raise ValueError(f"the mass loss at {mass_loss_time} s is not within the run of {duration} s")
+    ex, index, refs = opened.execution, opened.index, opened.refs
+    observer = CosimObserver.create_last_value()
+    ex.add_observer(observer=observer)
+    manipulator = CosimManipulator.create_override()
+    ex.add_manipulator(manipulator=manipulator)
+    rotor = index["rotor"]
+    eccentricity = mass_loss / disk_mass(MASS_LOSS_DISK)
+
+    def override(variable, value):
+        assert manipulator.slave_real_values(slave_index=rotor, variable_references=[refs["rotor"][variable]], values=[value])
+
+    dt = opened.step_seconds
+    steps = int(round(duration / dt))
+    loss_step = int(round(mass_loss_time / dt))
+    rotor_refs = [refs["rotor"][o] for o in ROTOR_OUTPUTS]
+    controller_refs = [refs[opened.controller][c] for c in CURRENTS]
+    values = np.full((steps, len(COLUMNS)), np.nan)
+    status, reason = "ok", ""
+    bar = ProgressBar(steps, f"{opened.name} {omega:g} rad/s") if progress else None
+    override("Omega", omega)  # held for the whole run (the override manipulator keeps it)
+    done = 0
+    start = time.perf_counter()
+    for k in range(steps):
+        if k == loss_step:
+            override(f"{MASS_LOSS_DISK}.eps", eccentricity)
+        try:
+            stepped = ex.step(step_count=1)
+        except Exception as error:  # libcosim turns an FMU's fmi2Error into an exception or False
+            stepped, reason = False, f"step at t = {k * dt:.4f} s failed: {error}"
+        if not stepped:
+            status, reason = "unstable", reason or f"step at t = {k * dt:.4f} s failed (fmi error)"
+            break
+        row = observer.last_real_values(slave_index=rotor, variable_references=rotor_refs)
+        row += observer.last_real_values(slave_index=index[opened.controller], variable_references=controller_refs)
+        values[k] = row
+        done = k + 1
+        displacements = values[k, : len(ROTOR_OUTPUTS)]
+        if not np.all(np.isfinite(values[k])):
+            status, reason = "unstable", f"non-finite value at t = {(k + 1) * dt:.4f} s"
+            break
+        if np.abs(displacements).max() > AIR_GAP:
+            worst = ROTOR_OUTPUTS[int(np.abs(displacements).argmax())]
+            status, reason = "unstable", f"{worst} beyond the {AIR_GAP * 1e3:g} mm air gap at t = {(k + 1) * dt:.4f} s"
+            break
+        if bar:
+            bar.update(k + 1)
+    wall = time.perf_counter() - start
+    if bar:
+        bar.close()
+    times = dt * np.arange(1, done + 1)
+    return MassLossRun(opened.name, omega, duration, mass_loss_time, eccentricity, times, values[:done], wall, status, reason)
+
+
+def write_csv(run, path):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(["time"] + COLUMNS)
+        for t, row in zip(run.time, run.values):
+            writer.writerow([f"{t:.6f}"] + [f"{v:.9e}" for v in row])
+    return path
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only, no display
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_displacement(run, path):
+    """Displacement over time at the two sensors and the non-driven end, both axes."""
+    plt = _pyplot()
+    stations = [("s5", "sensor s5 (driven end)"), ("s11", "sensor s11 (non-driven end)"), ("nde", "non-driven end (node 15)")]
+    fig, axes = plt.subplots(len(stations), 1, figsize=(8, 7), sharex=True)
+    for ax, (station, title) in zip(axes, stations):
+        for axis in "zy":
+            ax.plot(run.time, run.column(f"{station}.r{axis}") * 1e6, lw=0.6, label=f"r{axis}")
+        ax.axvline(run.mass_loss_time, color="k", ls="--", lw=0.8)
+        ax.set_ylabel("[um]")
+        ax.set_title(title, fontsize=9)
+        ax.legend(loc="upper left", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(f"{run.system}: mass loss {run.eccentricity * disk_mass() * 1e5:.0f} g cm on {MASS_LOSS_DISK} at "
+                 f"{run.mass_loss_time:g} s, Omega = {run.omega:g} rad/s" + ("" if run.status == "ok" else f" ({run.status})"), fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
+def plot_orbits(run, path):
+    """Orbits (ry against rz) over the last two revolutions before the mass loss and of the run."""
+    plt = _pyplot()
+    stations = [("s5", "sensor s5"), ("s11", "sensor s11"), ("nde", "non-driven end")]
+    fig, axes = plt.subplots(1, len(stations), figsize=(11, 4))
+    for ax, (station, title) in zip(axes, stations):
+        # The markers keep the orbit before the loss visible when it is a point (a balanced rotor).
+        for window, label, marker in [(run.window_before(), "before", "o"), (run.window_after(), "after (end of run)", "")]:
+            ax.plot(run.column(f"{station}.rz")[window] * 1e6, run.column(f"{station}.ry")[window] * 1e6, lw=0.8,
+                    marker=marker, ms=3, markevery=50, label=label)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("rz [um]")
+        ax.set_ylabel("ry [um]")
+        ax.set_title(title, fontsize=9)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"{run.system}, Omega = {run.omega:g} rad/s: orbits before and after the mass loss", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
+def summary(run, stations=("s5", "s11", "nde")):
+    lines = [f"{run.system}, Omega = {run.omega:g} rad/s: {run.time[-1] if len(run.time) else 0:.3f} s simulated in "
+             f"{run.wall_seconds:.2f} s wall clock, real-time factor {run.real_time_factor:.2f} (recording every step)"]
+    if run.status != "ok":
+        lines.append(f"  UNSTABLE: {run.reason}")
+        return "\n".join(lines)
+    for station in stations:
+        lines.append(f"  {station:>4}: steady orbit radius before {run.steady_amplitude_before(station) * 1e6:8.3f} um, "
+                     f"after {run.steady_amplitude_after(station) * 1e6:8.3f} um, peak after {run.peak_after(station) * 1e6:8.3f} um "
+                     f"(overshoot {run.overshoot(station) * 100:+.0f} %, still growing {run.growth(station) * 100:+.1f} % per two revolutions)")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--system", default=str(DEFAULT_SYSTEM), help="SSP archive of the rig (default: %(default)s)")
+    ap.add_argument("--omega", type=float, default=125.0, help="rotor speed, held [rad/s] (default: %(default)s)")
+    ap.add_argument("--duration", type=float, default=2.0, help="simulated time [s] (default: %(default)s)")
+    ap.add_argument("--mass-loss-time", type=float, default=0.5, help="time of the mass loss [s] (default: %(default)s)")
+    ap.add_argument("--mass-loss", type=float, default=MASS_LOSS_KG_M, help="unbalance lost [kg m] (default: 200 g cm)")
+    ap.add_argument("--out", default=str(DEFAULT_OUT), help="output folder (default: %(default)s)")
+    ap.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    run = run_mass_loss(args.system, args.omega, args.duration, args.mass_loss_time, args.mass_loss, progress=not args.no_progress)
+    write_csv(run, out / "mass_loss.csv")
+    plot_displacement(run, out / "displacement.png")
+    if run.status == "ok":
+        plot_orbits(run, out / "orbits.png")
+    print(f"output folder: {out}")
+    print(summary(run))
+    return 0 if run.status == "ok" else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
