@@ -8,8 +8,10 @@ in libcosim, at 125 and 151 rad/s: 200 g cm lost at the non-driven-end disk at t
         [--omega 125 151] [--out target/scenario-mass-loss]
 
 Writes, per speed, mass_loss_<omega>.csv (one row per controller: status, steady orbit radius
-after the transient and peak radius after the mass loss at the sensors s5, s11 and the
-non-driven end, overshoot) and mass_loss_<omega>.png (the comparison). The H-infinity designs
+over the last two revolutions and peak radius after the mass loss at the sensors s5, s11 and the
+non-driven end, overshoot = peak / steady - 1, growth = how much the orbit still grew over the
+last two revolutions) and mass_loss_<omega>.png (the comparison, and the non-driven end's orbit
+radius over time). The H-infinity designs
 are stable only near 151 rad/s (docs/CONTROL.md): a run that diverges (beyond the air gap,
 non-finite, an fmi error) is reported as "unstable", not raised.
 """
@@ -47,10 +49,19 @@ def write_table(rows, path):
 
 
 def plot_comparison(runs, omega, path):
-    """Grouped bars: steady orbit radius (solid) and peak after the mass loss (outline) per
-    station and controller; an unstable run is a labelled gap."""
+    """Above, grouped bars: steady orbit radius (solid) and peak after the mass loss (outline) per
+    station and controller; an unstable run is a labelled gap. Below, the non-driven end over time."""
     plt = rig_scenarios._pyplot()
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, (ax, history) = plt.subplots(2, 1, figsize=(8, 7))
+    # Below: the orbit radius at the non-driven end over time, as thesis Fig. 3.15 shows the
+    # response (an unstable run ends where it was stopped).
+    for i, run in enumerate(runs):
+        history.plot(run.time, run.radius("nde") * 1e6, lw=0.7, color=f"C{i}", label=f"{run.system}" + ("" if run.status == "ok" else f" ({run.status})"))
+    history.axvline(runs[0].mass_loss_time, color="k", ls="--", lw=0.8)
+    history.axhline(rig_scenarios.AIR_GAP * 1e6, color="r", ls=":", lw=0.8, label="air gap")
+    history.set_xlabel("time [s]")
+    history.set_ylabel("non-driven end orbit radius [um]")
+    history.legend(fontsize=8, loc="upper left")
     width = 0.8 / len(runs)
     for i, run in enumerate(runs):
         positions = [s + (i - (len(runs) - 1) / 2) * width for s in range(len(REPORTED_STATIONS))]
