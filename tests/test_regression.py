@@ -93,3 +93,24 @@ def test_every_signal_of_the_reference_is_compared(name):
         if problem is None or f'"{signal}"' not in problem:
             unnoticed.append((signal, problem))
     assert unnoticed == [], f"perturbations not reported as such: {unnoticed}"
+
+
+# A rerun is the same computation as the reference's, so it may differ only by rounding
+# (floating-point code paths chosen per CPU, amplified by the dynamics over a short run): 1e-6
+# of each signal's range. The band rule above is far coarser: it passed contact-in-rotor FMUs
+# built before a change of the contact code that moved the rig's nde.Fcz by 13.2 kN of its
+# 15.3 kN range (tests/regression/README.md).
+MAX_DEVIATION_OF_RANGE = 1e-6
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_rerun_equals_the_reference_to_rounding(name):
+    _, reference, result = rerun(name)
+    assert np.array_equal(result["time"], reference["time"]), f"{name}: the rerun's time grid differs from the reference's"
+    worst = {}
+    for signal in reference.dtype.names[1:]:
+        span = float(np.ptp(reference[signal]))
+        deviation = float(np.max(np.abs(result[signal].astype(float) - reference[signal].astype(float))))
+        if deviation > MAX_DEVIATION_OF_RANGE * max(span, np.finfo(float).tiny):
+            worst[signal] = (deviation, span)
+    assert worst == {}, f"{name}: (deviation, range) beyond {MAX_DEVIATION_OF_RANGE} of the range: {worst}"
