@@ -17,6 +17,7 @@ mod design_lpv;
 mod figures;
 mod plot;
 mod rotor_commands;
+mod simulate;
 mod system;
 mod verify;
 
@@ -136,7 +137,7 @@ const VALUE_OPTIONS: &[&str] = &[
 const FLAGS: &[&str] = &["--shapes"];
 
 fn usage() -> String {
-    format!("{USAGE}{}{}{}", design_lpv::USAGE, system::USAGE, verify::USAGE)
+    format!("{USAGE}{}{}{}{}", design_lpv::USAGE, system::USAGE, simulate::USAGE, verify::USAGE)
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -344,6 +345,7 @@ fn main() -> ExitCode {
                 }
             };
         }
+        Some("simulate") => return simulate::main(&args[1..]),
         // Hidden: one dynamic probe of `verify`, run in a child process (verify/probe.rs).
         Some("__verify-probe") if args.len() == 3 => return verify::probe_main(&args[1], Path::new(&args[2])),
         _ => {}

@@ -1,0 +1,79 @@
+"""`rotorfmu simulate` (the project's own master, target/release/rotorfmu) against libcosim on the
+same SSP, target/ssp/rig_pd.ssp: the same FMUs, the same 0.1 ms step, the same Jacobi exchange
+(libcosim's FixedStepAlgorithm steps every instance, then transfers every connection: docs/
+SYSTEMS.md), the same communication points (whole nanoseconds / 1e9) and the same force pulse
+(100 N for 15 ms at nde: --change in ours, the override manipulator in libcosim). So the two must
+agree to the last bit; the bound is 1e-12 of each signal's peak, which any difference in
+exchange order (a Gauss-Seidel step), step size or start value would exceed by orders.
+"""
+
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+SSP = ROOT / "target" / "ssp" / "rig_pd.ssp"
+ROTORFMU = ROOT / "target" / "release" / "rotorfmu"
+
+STEP = 1e-4
+STEPS = 500  # 0.05 s
+PULSE, PULSE_STEPS = 100.0, 150  # 15 ms
+RELATIVE_BOUND = 1e-12
+
+
+def run_rotorfmu(out):
+    subprocess.run(
+        [str(ROTORFMU), "simulate", str(SSP), "--stop", str(STEPS * STEP), "--out", str(out),
+         "--change", f"0:rotor.nde.Fz={PULSE}", "--change", f"{PULSE_STEPS * STEP}:rotor.nde.Fz=0"],
+        check=True, capture_output=True,
+    )
+    with open(out) as f:
+        header = f.readline().strip().split(",")
+    return header, np.loadtxt(out, delimiter=",", skiprows=1)
+
+
+def run_libcosim(columns):
+    """The same scenario in libcosim; row k is the values after step k + 1."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+
+    log_output_level(CosimLogLevel.WARNING)
+    execution = CosimExecution.from_ssp_file(str(SSP))
+    index = {s.name.decode(): s.index for s in execution.slave_infos()}
+    refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for n, i in index.items()}
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer=observer)
+    manipulator = CosimManipulator.create_override()
+    execution.add_manipulator(manipulator=manipulator)
+    force = refs["rotor"]["nde.Fz"]
+    endpoints = [c.split(".", 1) for c in columns]
+    rows = []
+    for k in range(STEPS):
+        if k in (0, PULSE_STEPS):
+            manipulator.slave_real_values(slave_index=index["rotor"], variable_references=[force], values=[PULSE if k == 0 else 0.0])
+        assert execution.step(step_count=1), f"libcosim step {k} failed"
+        rows.append([observer.last_real_values(slave_index=index[i], variable_references=[refs[i][v]])[0] for i, v in endpoints])
+    assert execution.status().current_time == STEPS * 100_000  # ns: the SSD's 0.1 ms step
+    return np.array(rows)
+
+
+def test_rotorfmu_simulate_agrees_with_libcosim_on_the_rig_pd_ssp(tmp_path):
+    header, ours = run_rotorfmu(tmp_path / "rig_pd.csv")
+    assert header[0] == "time" and len(header) == 17  # time and the 16 connected outputs
+    assert ours.shape == (STEPS + 1, 17)
+    np.testing.assert_allclose(ours[:, 0], np.arange(STEPS + 1) * STEP, rtol=0, atol=1e-15)
+    theirs = run_libcosim(header[1:])
+    ours = ours[1:, 1:]  # row 0 is after initialization; libcosim's first row is after step 1
+    peak_rz = np.abs(ours[:, header.index("rotor.amb_nde.rz") - 1]).max()
+    assert peak_rz > 1e-5  # the pulse moved the rotor: the comparison is not of zeros
+    worst = 0.0
+    for column, name in enumerate(header[1:]):
+        scale = np.abs(theirs[:, column]).max()
+        assert scale > 0, name  # every recorded output moved
+        difference = np.abs(ours[:, column] - theirs[:, column]).max()
+        worst = max(worst, difference / scale)
+        assert difference <= RELATIVE_BOUND * scale, (name, difference, scale)
+    print(f"largest difference: {worst:.3g} of the signal's peak")
