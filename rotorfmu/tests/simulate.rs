@@ -76,11 +76,11 @@ fn a_force_pulse_moves_the_rig_and_the_run_is_deterministic() {
     assert_eq!(time[500], 0.05);
     assert!((time[1] - 1e-4).abs() < 1e-18);
 
-    // The pulse moved the rotor at the bearing beside it (the rig's gap is 0.4 mm; a 100 N pulse
-    // moves the rotor by a tenth of a millimetre or more) and the bearing pushed back.
+    // The pulse moved the rotor at the bearing beside it (by tenths of a millimetre, inside the
+    // bearing's 1.2 mm air gap) and the bearing pushed back.
     let rz = t.column("rotor.amb_nde.rz");
     let peak = rz.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    assert!(peak > 1e-5 && peak < 4e-4, "peak amb_nde.rz {peak} m");
+    assert!(peak > 1e-4 && peak < 1.2e-3, "peak amb_nde.rz {peak} m");
     let force = t.column("amb_nde.Fz");
     assert!(force.iter().any(|f| *f < -10.0), "the bearing did not push back");
     assert_eq!(rz[0], 0.0);
@@ -152,7 +152,7 @@ fn bad_archives_and_bad_assignments_are_refused_with_a_message() {
 fn an_fmu_refusing_a_step_stops_the_run_naming_instance_time_and_function() {
     let dir = scratch("fmu-fails");
     let out = dir.join("out.csv");
-    // 1 MN at nde throws the rotor out of the 0.4 mm gap within a step: the bearing's model
+    // 1 MN at nde throws the rotor out of the 1.2 mm air gap within a few steps: the bearing's model
     // refuses a step with the rotor outside its gap (fmi2Discard, which a fixed-step master
     // cannot honour).
     let o = simulate(&[rig_pd_ssp().to_str().unwrap(), "--stop", "0.01", "--out", out.to_str().unwrap(), "--change", "0:rotor.nde.Fz=1e6"]);
