@@ -453,6 +453,9 @@ fn run(o: &Options) -> Result<(), String> {
         }
         // The first step whose start time is at or after t (to within a thousandth of a step).
         let step_index = ((t - start) / step_size - 1e-3).ceil().max(0.0) as u64;
+        if step_index >= steps {
+            return Err(format!("--change {text}: {t} s is not before the stop time {stop} s; the change would never apply"));
+        }
         changes.push(ScheduledChange { step_index, target, value, label: format!("--change {text}") });
     }
     changes.sort_by_key(|c| c.step_index);

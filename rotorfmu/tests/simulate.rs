@@ -145,6 +145,9 @@ fn bad_archives_and_bad_assignments_are_refused_with_a_message() {
     assert_clean_failure(&simulate(&[ssp, "--stop", "0.01", "--out", out, "--set", "amb_de.rz=1e-4"]), &["driven by a connection"]);
     assert_clean_failure(&simulate(&[ssp, "--stop", "0.01", "--out", out, "--set", "rotor.nde.Fz=abc"]), &["\"abc\" is not a Real value"]);
     assert_clean_failure(&simulate(&[ssp, "--stop", "0.01", "--out", out, "--record", "rotor.nope"]), &["has no variable 'nope'"]);
+    assert_clean_failure(&simulate(&[ssp, "--stop", "0.01", "--out", out, "--change", "1:rotor.nde.Fz=1"]), &["--change 1:rotor.nde.Fz=1", "would never apply"]);
+    // An output cannot be set: the FMU computes it.
+    assert_clean_failure(&simulate(&[ssp, "--stop", "0.01", "--out", out, "--change", "0:rotor.nde.rz=1"]), &["causality output"]);
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -227,3 +227,85 @@ pub fn parse(text: &str, archive_root: &Path) -> Result<Ssd, String> {
     }
     Ok(ssd)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Another tool's SSD: other prefixes for the SSP namespaces, a binding with a prefix, an
+    /// Integer and a Boolean value, a connection written before the components it joins.
+    const OTHER_PREFIXES: &str = r#"<?xml version="1.0"?>
+<a:SystemStructureDescription xmlns:a="http://ssp-standard.org/SSP1/SystemStructureDescription" xmlns:v="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="s">
+  <a:System name="plant">
+    <a:Elements>
+      <a:Component name="m" source="resources/m.fmu">
+        <a:ParameterBindings>
+          <a:ParameterBinding prefix="m.">
+            <a:ParameterValues>
+              <v:ParameterSet version="1.0" name="set"><v:Parameters>
+                <v:Parameter name="m.k"><v:Real value="2.5"/></v:Parameter>
+                <v:Parameter name="m.n"><v:Integer value="3"/></v:Parameter>
+                <v:Parameter name="m.on"><v:Boolean value="true"/></v:Parameter>
+              </v:Parameters></v:ParameterSet>
+            </a:ParameterValues>
+          </a:ParameterBinding>
+        </a:ParameterBindings>
+      </a:Component>
+      <a:Component name="c" source="resources/c.fmu"/>
+    </a:Elements>
+    <a:Connections>
+      <a:Connection startElement="m" startConnector="y" endElement="c" endConnector="u"/>
+    </a:Connections>
+  </a:System>
+  <a:DefaultExperiment startTime="0.5" stopTime="2"/>
+</a:SystemStructureDescription>"#;
+
+    #[test]
+    fn reads_an_ssd_with_other_prefixes_and_a_prefixed_binding() {
+        let ssd = parse(OTHER_PREFIXES, Path::new("/nonexistent")).unwrap();
+        assert_eq!(ssd.system_name, "plant");
+        assert_eq!(ssd.components.iter().map(|c| (c.name.as_str(), c.source.as_str())).collect::<Vec<_>>(), [("m", "resources/m.fmu"), ("c", "resources/c.fmu")]);
+        assert_eq!(
+            ssd.components[0].parameters,
+            [("k".to_string(), Value::Real(2.5)), ("n".to_string(), Value::Integer(3)), ("on".to_string(), Value::Boolean(true))]
+        );
+        assert!(ssd.components[1].parameters.is_empty());
+        let c = &ssd.connections[0];
+        assert_eq!((c.start_element.as_str(), c.start_connector.as_str(), c.end_element.as_str(), c.end_connector.as_str()), ("m", "y", "c", "u"));
+        assert_eq!((ssd.start_time, ssd.stop_time, ssd.base_step_size), (Some(0.5), Some(2.0), None));
+    }
+
+    #[test]
+    fn reads_a_parameter_set_from_an_ssv_file_of_the_archive() {
+        let dir = std::env::temp_dir().join(format!("rotorfmu-ssd-test-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("resources")).unwrap();
+        std::fs::write(
+            dir.join("resources/m.ssv"),
+            r#"<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="p"><ssv:Parameters><ssv:Parameter name="k"><ssv:Real value="-1e-3"/></ssv:Parameter></ssv:Parameters></ssv:ParameterSet>"#,
+        )
+        .unwrap();
+        let text = OTHER_PREFIXES.replace(r#"<a:ParameterBinding prefix="m.">"#, r#"<a:ParameterBinding source="resources/m.ssv"/><a:ParameterBinding prefix="m.">"#);
+        let ssd = parse(&text, &dir).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(ssd.components[0].parameters[0], ("k".to_string(), Value::Real(-1e-3)));
+        assert_eq!(ssd.components[0].parameters.len(), 4);
+    }
+
+    #[test]
+    fn refuses_what_the_master_cannot_run() {
+        let cases = [
+            (OTHER_PREFIXES.replace(r#"startElement="m" "#, ""), "system-level connectors are not supported"),
+            (
+                OTHER_PREFIXES.replace(r#"endConnector="u"/>"#, r#"endConnector="u"><a:LinearTransformation factor="2"/></a:Connection>"#),
+                "LinearTransformation is not supported",
+            ),
+            (OTHER_PREFIXES.replace(r#"<a:Component name="c" source="resources/c.fmu"/>"#, r#"<a:System name="inner"/>"#), "nested systems"),
+            (OTHER_PREFIXES.replace(r#"value="2.5""#, r#"value="fast""#), "Real value \"fast\" is not a number"),
+            (OTHER_PREFIXES.replace("</a:System>", ""), "not well-formed"),
+        ];
+        for (text, expected) in cases {
+            let error = parse(&text, Path::new("/nonexistent")).unwrap_err();
+            assert!(error.contains(expected), "expected \"{expected}\" in: {error}");
+        }
+    }
+}
