@@ -1,19 +1,21 @@
 """`rotorfmu simulate` (the project's own master, target/release/rotorfmu) against libcosim on the
-same SSP, target/ssp/rig_pd.ssp: the same FMUs, the same 0.1 ms step, the same Jacobi exchange
-(libcosim's FixedStepAlgorithm steps every instance, then transfers every connection: docs/
-SYSTEMS.md), the same communication points (whole nanoseconds / 1e9) and the same force pulse
-(100 N for 15 ms at nde: --change in ours, the override manipulator in libcosim). So the two must
-agree to the last bit; the bound is 1e-12 of each signal's peak, which any difference in
-exchange order (a Gauss-Seidel step), step size or start value would exceed by orders.
+same SSPs (target/ssp/rig_pd.ssp and the two H-infinity rigs): the same FMUs, the same 0.1 ms
+step, the same Jacobi exchange (libcosim's FixedStepAlgorithm steps every instance, then
+transfers every connection: docs/SYSTEMS.md), the same communication points and step sizes
+(whole nanoseconds / 1e9, the step as a difference of doubles) and the same force pulse (100 N
+for 15 ms at nde: --change in ours, the override manipulator in libcosim). So the two should
+agree to the last bit (observed: they do, difference 0); the bound is 1e-12 of each signal's
+peak, i.e. rounding only.
 """
 
 import subprocess
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-SSP = ROOT / "target" / "ssp" / "rig_pd.ssp"
+SSP = ROOT / "target" / "ssp"
 ROTORFMU = ROOT / "target" / "release" / "rotorfmu"
 
 STEP = 1e-4
@@ -22,9 +24,9 @@ PULSE, PULSE_STEPS = 100.0, 150  # 15 ms
 RELATIVE_BOUND = 1e-12
 
 
-def run_rotorfmu(out):
+def run_rotorfmu(ssp, out):
     subprocess.run(
-        [str(ROTORFMU), "simulate", str(SSP), "--stop", str(STEPS * STEP), "--out", str(out),
+        [str(ROTORFMU), "simulate", str(ssp), "--stop", str(STEPS * STEP), "--out", str(out),
          "--change", f"0:rotor.nde.Fz={PULSE}", "--change", f"{PULSE_STEPS * STEP}:rotor.nde.Fz=0"],
         check=True, capture_output=True,
     )
@@ -33,7 +35,7 @@ def run_rotorfmu(out):
     return header, np.loadtxt(out, delimiter=",", skiprows=1)
 
 
-def run_libcosim(columns):
+def run_libcosim(ssp, columns):
     """The same scenario in libcosim; row k is the values after step k + 1."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -41,7 +43,7 @@ def run_libcosim(columns):
     from libcosimpy.CosimObserver import CosimObserver
 
     log_output_level(CosimLogLevel.WARNING)
-    execution = CosimExecution.from_ssp_file(str(SSP))
+    execution = CosimExecution.from_ssp_file(str(ssp))
     index = {s.name.decode(): s.index for s in execution.slave_infos()}
     refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for n, i in index.items()}
     observer = CosimObserver.create_last_value()
@@ -60,20 +62,22 @@ def run_libcosim(columns):
     return np.array(rows)
 
 
-def test_rotorfmu_simulate_agrees_with_libcosim_on_the_rig_pd_ssp(tmp_path):
-    header, ours = run_rotorfmu(tmp_path / "rig_pd.csv")
+@pytest.mark.parametrize("name", ["rig_pd", "rig_hinf_hard", "rig_hinf_soft"])
+def test_rotorfmu_simulate_agrees_with_libcosim(name, tmp_path):
+    ssp = SSP / f"{name}.ssp"
+    header, ours = run_rotorfmu(ssp, tmp_path / f"{name}.csv")
     assert header[0] == "time" and len(header) == 17  # time and the 16 connected outputs
     assert ours.shape == (STEPS + 1, 17)
     np.testing.assert_allclose(ours[:, 0], np.arange(STEPS + 1) * STEP, rtol=0, atol=1e-15)
-    theirs = run_libcosim(header[1:])
+    theirs = run_libcosim(ssp, header[1:])
     ours = ours[1:, 1:]  # row 0 is after initialization; libcosim's first row is after step 1
     peak_rz = np.abs(ours[:, header.index("rotor.amb_nde.rz") - 1]).max()
     assert peak_rz > 1e-5  # the pulse moved the rotor: the comparison is not of zeros
     worst = 0.0
-    for column, name in enumerate(header[1:]):
+    for column, signal in enumerate(header[1:]):
         scale = np.abs(theirs[:, column]).max()
-        assert scale > 0, name  # every recorded output moved
+        assert scale > 0, signal  # every recorded output moved
         difference = np.abs(ours[:, column] - theirs[:, column]).max()
         worst = max(worst, difference / scale)
-        assert difference <= RELATIVE_BOUND * scale, (name, difference, scale)
-    print(f"largest difference: {worst:.3g} of the signal's peak")
+        assert difference <= RELATIVE_BOUND * scale, (signal, difference, scale)
+    print(f"{name}: largest difference {worst:.3g} of the signal's peak, peak amb_nde.rz {peak_rz:.3g} m")
