@@ -2,7 +2,29 @@
 //! C-ABI test harness of the FMU crates and `rotorfmu verify`): the callback struct a master
 //! passes to `fmi2Instantiate` and the signatures of the 34 functions.
 
-use std::ffi::c_void;
+use std::ffi::{c_int, c_void};
+
+/// `fmi2Status` values and `fmi2Type` of co-simulation, as a master compares them.
+pub const OK: c_int = 0;
+pub const WARNING: c_int = 1;
+pub const DISCARD: c_int = 2;
+pub const ERROR: c_int = 3;
+pub const FATAL: c_int = 4;
+pub const PENDING: c_int = 5;
+pub const CO_SIMULATION: c_int = 1;
+
+/// The standard's name of a status, for messages.
+pub fn status_name(s: c_int) -> String {
+    match s {
+        OK => "fmi2OK".into(),
+        WARNING => "fmi2Warning".into(),
+        DISCARD => "fmi2Discard".into(),
+        ERROR => "fmi2Error".into(),
+        FATAL => "fmi2Fatal".into(),
+        PENDING => "fmi2Pending".into(),
+        other => format!("status {other} (not an fmi2Status)"),
+    }
+}
 
 pub type Component = *mut c_void;
 pub type State = *mut c_void;

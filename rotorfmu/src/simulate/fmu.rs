@@ -13,24 +13,7 @@ use fmi2_export::master::{Callbacks, Component};
 
 use crate::verify::model::{self, VarType};
 
-const OK: c_int = 0;
-const WARNING: c_int = 1;
-const DISCARD: c_int = 2;
-const ERROR: c_int = 3;
-const FATAL: c_int = 4;
-const CO_SIMULATION: c_int = 1;
-
-fn status_name(s: c_int) -> String {
-    match s {
-        OK => "fmi2OK".into(),
-        WARNING => "fmi2Warning".into(),
-        DISCARD => "fmi2Discard".into(),
-        ERROR => "fmi2Error".into(),
-        FATAL => "fmi2Fatal".into(),
-        5 => "fmi2Pending".into(),
-        other => format!("status {other}"),
-    }
-}
+use fmi2_export::master::{status_name, CO_SIMULATION, FATAL, OK, WARNING};
 
 macro_rules! api {
     ($($name:ident : $ty:ty),* $(,)?) => {

@@ -6,24 +6,7 @@ use std::path::Path;
 
 pub use fmi2_export::master::{Callbacks, Component, State};
 
-pub const OK: c_int = 0;
-pub const WARNING: c_int = 1;
-pub const DISCARD: c_int = 2;
-pub const ERROR: c_int = 3;
-pub const FATAL: c_int = 4;
-pub const CO_SIMULATION: c_int = 1;
-
-pub fn status_name(s: c_int) -> String {
-    match s {
-        OK => "fmi2OK".into(),
-        WARNING => "fmi2Warning".into(),
-        DISCARD => "fmi2Discard".into(),
-        ERROR => "fmi2Error".into(),
-        FATAL => "fmi2Fatal".into(),
-        5 => "fmi2Pending".into(),
-        other => format!("status {other} (not an fmi2Status)"),
-    }
-}
+pub use fmi2_export::master::{status_name, CO_SIMULATION, ERROR, FATAL, OK, WARNING};
 
 /// What the logger received, reached through componentEnvironment.
 #[derive(Default)]
