@@ -7,11 +7,11 @@ use rotorsim::controller::{Controller, ControllerConfig};
 use rotorsim::rotor::{RotorConfig, RotorModel};
 use std::path::Path;
 
-fn rows(m: &faer::Mat<f64>) -> serde_json::Value {
+pub(crate) fn rows(m: &faer::Mat<f64>) -> serde_json::Value {
     serde_json::Value::Array((0..m.nrows()).map(|r| serde_json::json!((0..m.ncols()).map(|c| m[(r, c)]).collect::<Vec<f64>>())).collect())
 }
 
-fn system(s: &StateSpace) -> serde_json::Value {
+pub(crate) fn system(s: &StateSpace) -> serde_json::Value {
     serde_json::json!({ "A": rows(&s.a), "B": rows(&s.b), "C": rows(&s.c), "D": rows(&s.d) })
 }
 

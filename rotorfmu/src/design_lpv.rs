@@ -1,10 +1,10 @@
 //! `rotorfmu design lpv`: gain-scheduled H-infinity synthesis by LMIs (SPEC 8, thesis 3.5-3.6) on
 //! `rotorsim-lmi`, for a generic polytope of augmented plants or for the rig on [0, Omega_max].
 
-use crate::design::{controller_law, toml_matrix};
+use crate::design::{controller_law, system as json_system, toml_matrix};
 use rotorsim::control::amb_design::{check_loop, plant_with_modes};
 use rotorsim::control::amb_plant::{augmented_plant, balancing_scaling, scale_states, AmbPlantSpec, HinfWeights};
-use rotorsim::control::{hinf_norm, lft_lower, read_plant_json, AugmentedPlant, StateSpace};
+use rotorsim::control::{hinf_norm, lft_lower, read_plant_json, AugmentedPlant};
 use rotorsim::rotor::{RotorConfig, RotorModel};
 use rotorsim_lmi::lpv::{bounded_real_lmi, interpolate, lpv_synthesis, segment_weights, LmiOptions, LpvDesign};
 use std::path::{Path, PathBuf};
@@ -22,14 +22,6 @@ pub const USAGE: &str = "\
       scheduled on the Omega input. Fails with the solver's reasons when no certified design is
       found (today the case for the rig: docs/CONTROL.md).
 ";
-
-fn json_rows(m: &faer::Mat<f64>) -> serde_json::Value {
-    serde_json::Value::Array((0..m.nrows()).map(|r| serde_json::json!((0..m.ncols()).map(|c| m[(r, c)]).collect::<Vec<f64>>())).collect())
-}
-
-fn json_system(s: &StateSpace) -> serde_json::Value {
-    serde_json::json!({ "A": json_rows(&s.a), "B": json_rows(&s.b), "C": json_rows(&s.c), "D": json_rows(&s.d) })
-}
 
 fn design_json(d: &LpvDesign) -> serde_json::Value {
     serde_json::json!({
