@@ -300,8 +300,23 @@ impl<M: Model> Instance<M> {
         if let Err(message) = result {
             return Err(self.error(function, &message));
         }
+        // Finite inputs can still overflow (a displacement of 1e308 m times a gain): such
+        // outputs are refused, not returned with fmi2OK; they stay stale until the inputs change.
+        if let Some(name) = self.first_non_finite() {
+            return Err(self.error(function, &format!("'{name}' is not finite for the present inputs and parameters")));
+        }
         self.stale = false;
         Ok(())
+    }
+
+    /// The name of a Real variable that is NaN or infinite, if any. No such value may reach the
+    /// master with fmi2OK (docs/FMI.md, "Misuse suite"). Does not allocate.
+    fn first_non_finite(&self) -> Option<&str> {
+        if self.values.reals.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        let table = self.definition.table.variables();
+        table.iter().find(|v| v.kind == Kind::Real && !self.values.reals[v.slot].is_finite()).map(|v| v.name.as_str())
     }
 
     /// On invalid parameters, stays in Initialization Mode so the master can correct them.
@@ -418,6 +433,12 @@ impl<M: Model> Instance<M> {
             self.logger.log(Status::Ok, &format!("{F}(currentCommunicationPoint = {current}, communicationStepSize = {step})"));
         }
         match self.model.do_step(&mut self.values, current, step) {
+            Ok(()) if self.first_non_finite().is_some() => {
+                // The model advanced but an output overflowed: it cannot go on from here.
+                self.state = MachineState::Error;
+                let name = self.first_non_finite().unwrap_or_default().to_string();
+                self.error(F, &format!("at t = {current}: '{name}' is no longer finite"))
+            }
             Ok(()) => {
                 self.time = current + step;
                 self.stale = false;
@@ -460,6 +481,10 @@ impl<M: Model> Instance<M> {
             || snapshot.model_state.len() != self.model.state_len()
         {
             return self.error(function, "the FMU state does not match this FMU's variables");
+        }
+        // The checksum only catches accidents: a master may hand over any bytes.
+        if !snapshot.time.is_finite() || !snapshot.values.reals.iter().all(|x| x.is_finite()) {
+            return self.error(function, "the FMU state holds a time or a Real value that is not finite");
         }
         if let Err(message) = self.model.restore_state(&snapshot.values, &snapshot.model_state) {
             return self.error(function, &message);

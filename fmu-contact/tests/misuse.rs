@@ -18,3 +18,8 @@ fn random_misuse_never_crashes_hangs_or_fails_silently() {
 fn instances_in_eight_threads_step_as_they_do_in_one() {
     misuse::threads_equal_sequential(&library(), None, 8, 50, 20);
 }
+
+#[test]
+fn a_crafted_fmu_state_holding_non_finite_values_is_refused() {
+    misuse::crafted_non_finite_state_is_refused(&library(), None);
+}

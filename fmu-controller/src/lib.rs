@@ -20,7 +20,14 @@ pub struct ControllerFmu {
     currents: Vec<RealVar>,
     /// Scratch: the sensor displacements of the present input.
     displacements: Vec<[f64; 2]>,
+    /// 1 / sample_rate of a sampled controller.
+    sample_period: Option<f64>,
 }
+
+/// A step covering more samples than this is refused: the controller takes every sample in
+/// turn, so a huge `h` (1e300 s from a careless master) would never return. 1e6 samples are
+/// two minutes at 8192 Hz, far beyond any communication step, and well under a second of work.
+const MAX_SAMPLES_PER_STEP: f64 = 1e6;
 
 impl std::fmt::Debug for ControllerFmu {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -126,7 +133,8 @@ impl Model for ControllerFmu {
             }
         }
         let displacements = vec![[0.0; 2]; sensors.len()];
-        Ok((t.build(), ControllerFmu { controller, sensors, omega, integrator_on, currents, displacements }))
+        let sample_period = config.sample_rate.map(|rate| 1.0 / rate);
+        Ok((t.build(), ControllerFmu { controller, sensors, omega, integrator_on, currents, displacements, sample_period }))
     }
 
     fn initialize(&mut self, v: &mut Values) -> Result<(), String> {
@@ -146,6 +154,15 @@ impl Model for ControllerFmu {
     }
 
     fn do_step(&mut self, v: &mut Values, time: f64, step: f64) -> Result<(), StepError> {
+        if let Some(period) = self.sample_period {
+            if step / period > MAX_SAMPLES_PER_STEP {
+                // Refused before anything changes: the last good state is kept.
+                return Err(StepError::Discard(format!(
+                    "h = {step} s spans {:e} samples of {period} s, more than the {MAX_SAMPLES_PER_STEP:e} one step may take",
+                    step / period
+                )));
+            }
+        }
         let (omega, integrate) = self.read_inputs(v).map_err(StepError::Error)?;
         self.controller.step(time, step, omega, integrate);
         if !self.controller.output().iter().all(|x| x.is_finite()) {

@@ -64,6 +64,9 @@ struct DiskIo {
     eccentricity: Eccentricity,
 }
 
+/// The longest step, in radians of the fastest mode or of the spin (see `do_step`).
+const MAX_PHASE_PER_STEP: f64 = 65536.0;
+
 pub struct RotorFmu {
     stepper: ContactRotorStepper,
     contacts: Vec<ContactIo>,
@@ -340,6 +343,16 @@ impl Model for RotorFmu {
 
     fn do_step(&mut self, v: &mut Values, _time: f64, step: f64) -> Result<(), StepError> {
         let omega = v[self.omega];
+        // Refused before anything changes: the contact check splits a step into up to 2^30
+        // chunks and a matrix exponential of h = 1e308 overflows, so a huge h from a careless
+        // master never returned. 2^16 rad of the fastest motion is thousands of periods.
+        let fastest = self.stepper.linear.rotor.frequencies.iter().fold(omega.abs(), |m, &w| m.max(w.abs()));
+        if step * fastest > MAX_PHASE_PER_STEP {
+            return Err(StepError::Discard(format!(
+                "h = {step} s covers {:e} rad of the fastest motion ({fastest:e} rad/s), more than the {MAX_PHASE_PER_STEP:e} rad one step may take",
+                step * fastest
+            )));
+        }
         self.modal_force.iter_mut().for_each(|f| *f = 0.0);
         for s in &self.stations {
             if let Some((fz, fy)) = s.force {

@@ -11,7 +11,8 @@
 // freed exactly once and never used afterwards. Other pointers (FMU states that are not this
 // instance's, NULL arguments) are passed because the export layer promises to refuse them.
 //
-// MISUSE_CASES (default CI_CASES) sets the number of cases per FMU, MISUSE_SEED the first seed.
+// MISUSE_CASES (default CI_CASES) sets the number of cases per FMU, MISUSE_SEED the first seed;
+// MISUSE_TRACE=1 prints every call (with MISUSE_SEED=<seed> MISUSE_CASES=1: one case replayed).
 
 #![allow(dead_code)]
 
@@ -198,6 +199,8 @@ pub struct Record {
     pub statuses: BTreeMap<&'static str, [u64; 6]>,
     pub slowest: (Duration, String),
     pub failures: Vec<String>,
+    /// MISUSE_TRACE set: every call is printed with its arguments and status.
+    pub trace: bool,
 }
 
 /// The call being made, for the watchdog and for crash reports.
@@ -237,12 +240,18 @@ impl Case<'_> {
     fn call(&mut self, function: &'static str, detail: impl Fn() -> String, call: impl FnOnce() -> c_int) -> c_int {
         let before = self.sink.messages.lock().unwrap().len();
         let what = format!("{} {function}", self.label);
+        if self.record.trace {
+            eprintln!("{what}({}) ...", detail());
+        }
         *CURRENT.lock().unwrap() = Some((Instant::now(), what.clone()));
         let start = Instant::now();
         let status = call();
         let elapsed = start.elapsed();
         *CURRENT.lock().unwrap() = None;
         self.record.calls += 1;
+        if self.record.trace {
+            eprintln!("{what}({}) -> {status}", detail());
+        }
         if elapsed > self.record.slowest.0 {
             self.record.slowest = (elapsed, format!("{what}({})", detail()));
         }
@@ -371,7 +380,7 @@ impl Case<'_> {
         let fmu = self.fmu;
         let api = &fmu.api;
         let c = self.c;
-        match self.rng.below(30) {
+        match self.rng.below(34) {
             0 => {
                 let t = if self.rng.chance(0.8) { 0.0 } else { self.real_value() };
                 let stop_defined = self.rng.below(2) as c_int;
@@ -452,8 +461,8 @@ impl Case<'_> {
                     self.call("fmi2SetString", || format!("{vrs:?}"), || unsafe { (api.fmi2SetString)(c, pv, vrs.len(), strings.as_ptr()) });
                 }
             }
-            21 => self.fmu_state(),
-            22 => self.serialization(),
+            21 | 30 | 31 => self.fmu_state(),
+            22 | 32 | 33 => self.serialization(),
             23 => {
                 self.call("fmi2Terminate", String::new, || unsafe { (api.fmi2Terminate)(c) });
             }
@@ -509,13 +518,14 @@ impl Case<'_> {
                     _ => { self.call("fmi2GetRealOutputDerivatives", String::new, || unsafe { (api.fmi2GetRealOutputDerivatives)(c, vr.as_ptr(), 1, order.as_ptr(), x.as_mut_ptr()) }); }
                 }
             }
-            _ => {
+            29 => {
                 // A NULL instance: refused (nothing to log to).
                 let status = self.call("fmi2DoStep(NULL)", String::new, || unsafe { (api.fmi2DoStep)(std::ptr::null_mut(), 0.0, 1e-3, 1) });
                 if status != ERROR && status != 4 {
                     self.fail(format!("fmi2DoStep(NULL) returned {status}"));
                 }
             }
+            _ => unreachable!(),
         }
     }
 
@@ -721,7 +731,7 @@ pub fn run_in_child(test_name: &str, fmu_name: &str, library: &Path, description
     if std::env::var_os("MISUSE_CHILD").is_some() {
         start_watchdog();
         let fmu = Fmu::load(library, description);
-        let mut record = Record::default();
+        let mut record = Record { trace: std::env::var_os("MISUSE_TRACE").is_some(), ..Record::default() };
         let start = Instant::now();
         fuzz(&fmu, seed, cases, &mut record);
         let text = report(fmu_name, &record, start.elapsed());
@@ -755,9 +765,9 @@ pub fn default_step(xml: &str) -> f64 {
 /// inputs set (from the instance id and the step), one fmi2DoStep and all outputs read.
 pub struct Stepped<'a> {
     fmu: &'a Fmu,
-    c: Component,
+    pub c: Component,
     id: u64,
-    _sink: Box<Sink>,
+    sink: Box<Sink>,
     /// Statuses and output bits, in call order: what must not depend on the threads.
     pub trace: Vec<u64>,
 }
@@ -785,7 +795,11 @@ impl<'a> Stepped<'a> {
             trace.push((api.fmi2EnterInitializationMode)(c) as u64);
             trace.push((api.fmi2ExitInitializationMode)(c) as u64);
         }
-        Stepped { fmu, c, id, _sink: sink, trace }
+        Stepped { fmu, c, id, sink, trace }
+    }
+
+    pub fn sink_messages(&self) -> Vec<(c_int, String, String)> {
+        self.sink.messages.lock().unwrap().clone()
     }
 
     pub fn step(&mut self, k: usize) {
@@ -840,5 +854,64 @@ pub fn threads_equal_sequential(library: &Path, description: Option<&str>, threa
         for (i, (x, y)) in a.iter().zip(b).enumerate() {
             assert!(x == y, "thread {t}, instance {i}: the concurrent run differs from the sequential one");
         }
+    }
+}
+
+/// Regression (found by the misuse fuzz on the contact FMU, seed 1088 of a 3000-case run): a
+/// serialized FMU state whose values a master changed to NaN or an infinity, with the checksum
+/// recomputed, was restored, and fmi2GetReal then returned -inf with fmi2OK. Such a state is
+/// now refused by fmi2SetFMUstate with fmi2Error and a message, and the instance keeps its values.
+pub fn crafted_non_finite_state_is_refused(library: &Path, description: Option<&str>) {
+    let fmu = Fmu::load(library, description);
+    let stepped = Stepped::new(&fmu, 0);
+    let api = &fmu.api;
+    let reals: Vec<c_uint> = fmu.vars.iter().filter(|v| v.kind == "Real").map(|v| v.vr).collect();
+    let read = || {
+        let mut out = vec![f64::NAN; reals.len()];
+        assert_eq!(unsafe { (api.fmi2GetReal)(stepped.c, reals.as_ptr(), reals.len(), out.as_mut_ptr()) }, OK);
+        out.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+    };
+    let before = read();
+    let mut state: State = std::ptr::null_mut();
+    let mut size = 0;
+    unsafe {
+        assert_eq!((api.fmi2GetFMUstate)(stepped.c, &mut state), OK);
+        assert_eq!((api.fmi2SerializedFMUstateSize)(stepped.c, state, &mut size), OK);
+    }
+    let mut blob = vec![0u8; size];
+    assert_eq!(unsafe { (api.fmi2SerializeFMUstate)(stepped.c, state, blob.as_mut_ptr() as *mut c_char, size) }, OK);
+    // snapshot.rs: magic, version, GUID length and GUID, payload length; the payload starts with
+    // machine state (u32), time (f64), stale (u8), the number of reals (u32), the reals.
+    let guid_len = u32::from_le_bytes(blob[12..16].try_into().unwrap()) as usize;
+    let payload = 16 + guid_len + 8;
+    let (time_at, first_real_at) = (payload + 4, payload + 4 + 8 + 1 + 4);
+    // Every Real in turn (the model checks some of them itself, the layer all) and the time.
+    let places = std::iter::once(time_at).chain((0..reals.len()).map(|slot| first_real_at + 8 * slot));
+    for (at, bad) in places.flat_map(|at| [(at, f64::NAN), (at, f64::NEG_INFINITY)]) {
+        let mut crafted = blob.clone();
+        crafted[at..at + 8].copy_from_slice(&bad.to_le_bytes());
+        let body = crafted.len() - 8;
+        let checksum = fnv1a(&crafted[..body]);
+        crafted[body..].copy_from_slice(&checksum.to_le_bytes());
+        let mut restored: State = std::ptr::null_mut();
+        assert_eq!(unsafe { (api.fmi2DeSerializeFMUstate)(stepped.c, crafted.as_ptr() as *const c_char, crafted.len(), &mut restored) }, OK, "the blob parses");
+        let count = stepped.sink_messages().len();
+        assert_eq!(unsafe { (api.fmi2SetFMUstate)(stepped.c, restored) }, ERROR, "a state holding {bad} at byte {at}");
+        let messages = stepped.sink_messages();
+        assert!(messages[count..].iter().any(|m| m.0 == ERROR), "{messages:?}");
+        assert_eq!(read(), before, "the values are unchanged");
+        unsafe { (api.fmi2FreeFMUstate)(stepped.c, &mut restored) };
+    }
+    unsafe { (api.fmi2FreeFMUstate)(stepped.c, &mut state) };
+}
+
+/// Callbacks whose logger writes into `sink` (passed as componentEnvironment).
+pub fn callbacks_logging_to(sink: &Sink) -> Callbacks {
+    Callbacks {
+        logger: logger as *const c_void,
+        allocate: std::ptr::null(),
+        free: std::ptr::null(),
+        step_finished: std::ptr::null(),
+        env: sink as *const Sink as *mut c_void,
     }
 }
