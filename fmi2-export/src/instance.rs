@@ -358,6 +358,11 @@ impl<M: Model> Instance<M> {
         }
         for &vr in vrs {
             match self.definition.table.get(vr) {
+                // A value that went non-finite (a step that overflowed left the instance in the
+                // Error state, where gets stay legal) is refused, never returned with fmi2OK.
+                Some(var) if var.kind == Kind::Real && !self.values.reals[var.slot].is_finite() => {
+                    return self.error(function, &format!("'{}' is not finite (the instance is in state {:?})", var.name, self.state))
+                }
                 Some(var) if var.kind == kind => {}
                 Some(var) => return self.error(function, &format!("value reference {vr} ('{}') is a {}", var.name, var.kind.as_str())),
                 None => return self.error(function, &format!("unknown value reference {vr}")),

@@ -23,3 +23,10 @@ fn instances_in_eight_threads_step_as_they_do_in_one() {
 fn a_crafted_fmu_state_holding_non_finite_values_is_refused() {
     misuse::crafted_non_finite_state_is_refused(&library(), None);
 }
+
+/// Regression (found by a 100000-case run, seed 20105): fmi2GetReal returned Fz = NaN with
+/// fmi2OK; a non-finite value is now refused by every get.
+#[test]
+fn a_replayed_case_that_returned_nan_with_ok() {
+    misuse::replay(&library(), None, 20105);
+}

@@ -162,6 +162,11 @@ impl Model for ControllerFmu {
                     step / period
                 )));
             }
+            // At t = 1e280 a sample period is below the resolution of t: the next sample time
+            // never passes the end of the step and the sampling loop never ends.
+            if 4.0 * f64::EPSILON * time.abs().max((time + step).abs()) >= period {
+                return Err(StepError::Discard(format!("t = {time} s is too large to resolve the sample period of {period} s")));
+            }
         }
         let (omega, integrate) = self.read_inputs(v).map_err(StepError::Error)?;
         self.controller.step(time, step, omega, integrate);

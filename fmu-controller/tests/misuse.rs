@@ -80,3 +80,27 @@ fn an_output_overflowing_from_a_huge_finite_input_is_refused() {
         (api.fmi2FreeInstance)(c);
     }
 }
+
+/// Regression (found by the misuse fuzz, seed 4231 of a 100000-case run): after
+/// fmi2SetupExperiment(startTime = 2.9e279) a step of the sampled rig PD never returned (t + k Ts
+/// rounds to t). It is now refused at once with fmi2Discard and a message.
+#[test]
+fn a_step_at_a_time_too_large_to_resolve_the_sample_period_is_discarded() {
+    let fmu = misuse::Fmu::load(&library(), Some(&rig_pd()));
+    let sink = Box::<misuse::Sink>::default();
+    let callbacks = misuse::callbacks_logging_to(&sink);
+    let api = &fmu.api;
+    let t = 2.852742078043135e279;
+    unsafe {
+        let c = (api.fmi2Instantiate)(c"pd".as_ptr(), 1, fmu.guid.as_ptr(), fmu.uri.as_ref().unwrap().as_ptr(), &callbacks, 0, 0);
+        assert!(!c.is_null());
+        assert_eq!((api.fmi2SetupExperiment)(c, 0, 0.0, t, 0, 0.0), 0);
+        assert_eq!((api.fmi2EnterInitializationMode)(c), 0);
+        assert_eq!((api.fmi2ExitInitializationMode)(c), 0);
+        let start = std::time::Instant::now();
+        assert_eq!((api.fmi2DoStep)(c, t, 1.0 / 8192.0, 1), 2);
+        assert!(start.elapsed() < std::time::Duration::from_secs(1));
+        assert!(sink.messages.lock().unwrap().last().unwrap().2.contains("too large"));
+        (api.fmi2FreeInstance)(c);
+    }
+}

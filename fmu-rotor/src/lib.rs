@@ -65,7 +65,7 @@ struct DiskIo {
 }
 
 /// The longest step, in radians of the fastest mode or of the spin (see `do_step`).
-const MAX_PHASE_PER_STEP: f64 = 65536.0;
+const MAX_PHASE_PER_STEP: f64 = 4096.0;
 
 pub struct RotorFmu {
     stepper: ContactRotorStepper,
@@ -345,7 +345,7 @@ impl Model for RotorFmu {
         let omega = v[self.omega];
         // Refused before anything changes: the contact check splits a step into up to 2^30
         // chunks and a matrix exponential of h = 1e308 overflows, so a huge h from a careless
-        // master never returned. 2^16 rad of the fastest motion is thousands of periods.
+        // master never returned (h = 300 s took 12 s). 2^12 rad of the fastest motion is 650 periods.
         let fastest = self.stepper.linear.rotor.frequencies.iter().fold(omega.abs(), |m, &w| m.max(w.abs()));
         if step * fastest > MAX_PHASE_PER_STEP {
             return Err(StepError::Discard(format!(

@@ -589,7 +589,8 @@ impl Case<'_> {
             }
             return;
         }
-        let mut blob = self.blobs[self.rng.below(self.blobs.len() as u64) as usize].clone();
+        let original = self.rng.below(self.blobs.len() as u64) as usize;
+        let mut blob = self.blobs[original].clone();
         let how = self.rng.below(7);
         match how {
             0 => {}
@@ -625,7 +626,9 @@ impl Case<'_> {
             }
         }
         let mut s: State = std::ptr::null_mut();
-        let status = self.call("fmi2DeSerializeFMUstate", || format!("damage {how}, {} bytes", blob.len()), || unsafe { (api.fmi2DeSerializeFMUstate)(c, blob.as_ptr() as *const c_char, blob.len(), &mut s) });
+        let source = if self.record.trace { self.blobs[original].clone() } else { Vec::new() };
+        let changed = |blob: &[u8]| -> Vec<usize> { blob.iter().zip(&source).enumerate().filter(|(_, (a, b))| a != b).map(|(i, _)| i).collect() };
+        let status = self.call("fmi2DeSerializeFMUstate", || format!("damage {how}, {} bytes, changed {:?}", blob.len(), changed(&blob)), || unsafe { (api.fmi2DeSerializeFMUstate)(c, blob.as_ptr() as *const c_char, blob.len(), &mut s) });
         if status == OK {
             self.states.push(s);
             if self.rng.chance(0.7) {
@@ -641,6 +644,9 @@ impl Case<'_> {
         let fmu = self.fmu;
         let (api, c) = (&fmu.api, self.c);
         if self.call("fmi2GetReal", || "all reals".into(), || unsafe { (api.fmi2GetReal)(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }) == OK {
+            if self.record.trace {
+                eprintln!("{} all reals: {out:?}", self.label);
+            }
             self.check_finite("fmi2GetReal (all)", &vrs, &out);
         }
     }
@@ -914,4 +920,13 @@ pub fn callbacks_logging_to(sink: &Sink) -> Callbacks {
         step_finished: std::ptr::null(),
         env: sink as *const Sink as *mut c_void,
     }
+}
+
+/// Replays one fuzz case in this process and asserts it finds nothing: the regression test of
+/// a defect the fuzz found with that seed.
+pub fn replay(library: &Path, description: Option<&str>, seed: u64) {
+    let fmu = Fmu::load(library, description);
+    let mut record = Record::default();
+    fuzz(&fmu, seed, 1, &mut record);
+    assert!(record.failures.is_empty(), "{}", record.failures.join("\n"));
 }
