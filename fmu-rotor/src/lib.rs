@@ -66,6 +66,9 @@ struct DiskIo {
 
 /// The longest step, in radians of the fastest mode or of the spin (see `do_step`).
 const MAX_PHASE_PER_STEP: f64 = 4096.0;
+/// The longest step during a speed ramp, as h Omega_max in radians (see `do_step`): about a
+/// second of work on the disk, a step of 64 ms at the default Omega_max.
+const MAX_RUN_UP_TABLE_SPAN: f64 = 64.0;
 
 pub struct RotorFmu {
     stepper: ContactRotorStepper,
@@ -351,6 +354,18 @@ impl Model for RotorFmu {
             return Err(StepError::Discard(format!(
                 "h = {step} s covers {:e} rad of the fastest motion ({fastest:e} rad/s), more than the {MAX_PHASE_PER_STEP:e} rad one step may take",
                 step * fastest
+            )));
+        }
+        // During a ramp the stepper builds a run-up table for this h, with a number of grid
+        // speeds proportional to h Omega_max (about 16 s of work per second of h on the disk at the
+        // default 1000 rad/s): h = 1 s took longer than the fuzz's 20 s hang limit.
+        let omega_max = v[self.omega_max];
+        let ramp = !self.previous_omega.is_nan() && self.previous_omega.to_bits() != omega.to_bits();
+        if ramp && omega.abs() <= omega_max && step * omega_max > MAX_RUN_UP_TABLE_SPAN {
+            return Err(StepError::Discard(format!(
+                "during a speed ramp, h = {step} s times Omega_max = {omega_max} rad/s is {:e} rad, more than the {MAX_RUN_UP_TABLE_SPAN} rad \
+                 the run-up table is built for: take shorter steps or set Omega_max = 0",
+                step * omega_max
             )));
         }
         self.modal_force.iter_mut().for_each(|f| *f = 0.0);

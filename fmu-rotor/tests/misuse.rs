@@ -55,3 +55,24 @@ fn a_huge_step_is_discarded_at_once() {
         assert_eq!(unsafe { (fmu.api.fmi2DoStep)(fresh.c, 0.0, 1.0, 1) }, 0, "{name}: {:?}", fresh.sink_messages());
     }
 }
+
+/// Regression (found by a 100000-case run, seed 2940): on the disk, a step of h = 1 s during a
+/// speed ramp built a run-up table for that h and took longer than the 20 s hang limit. Such a
+/// step is now refused at once with fmi2Discard; a 10 ms ramp step is still taken.
+#[test]
+fn a_long_step_during_a_speed_ramp_is_discarded_at_once() {
+    misuse::replay(&library(), Some(&config("disk.toml")), 2940);
+    let fmu = misuse::Fmu::load(&library(), Some(&config("disk.toml")));
+    let omega = fmu.vars.iter().find(|v| v.name == "Omega").unwrap().vr;
+    for (h, expected) in [(1.0, 2), (0.01, 0)] {
+        let stepped = misuse::Stepped::new(&fmu, 0);
+        unsafe {
+            assert_eq!((fmu.api.fmi2SetReal)(stepped.c, &omega, 1, &100.0), 0);
+            assert_eq!((fmu.api.fmi2DoStep)(stepped.c, 0.0, h, 1), 0, "a fixed speed");
+            assert_eq!((fmu.api.fmi2SetReal)(stepped.c, &omega, 1, &101.0), 0);
+            let start = std::time::Instant::now();
+            assert_eq!((fmu.api.fmi2DoStep)(stepped.c, h, h, 1), expected, "h = {h} during a ramp: {:?}", stepped.sink_messages());
+            assert!(start.elapsed() < std::time::Duration::from_secs(2), "h = {h}: {:?}", start.elapsed());
+        }
+    }
+}
