@@ -22,6 +22,8 @@ pub struct ControllerFmu {
     displacements: Vec<[f64; 2]>,
     /// 1 / sample_rate of a sampled controller.
     sample_period: Option<f64>,
+    /// After fmi2SetFMUstate: the restored state, whose sample clock the next step checks.
+    restored: Option<Vec<f64>>,
 }
 
 /// A step covering more samples than this is refused: the controller takes every sample in
@@ -134,7 +136,7 @@ impl Model for ControllerFmu {
         }
         let displacements = vec![[0.0; 2]; sensors.len()];
         let sample_period = config.sample_rate.map(|rate| 1.0 / rate);
-        Ok((t.build(), ControllerFmu { controller, sensors, omega, integrator_on, currents, displacements, sample_period }))
+        Ok((t.build(), ControllerFmu { controller, sensors, omega, integrator_on, currents, displacements, sample_period, restored: None }))
     }
 
     fn initialize(&mut self, v: &mut Values) -> Result<(), String> {
@@ -167,6 +169,18 @@ impl Model for ControllerFmu {
             if 4.0 * f64::EPSILON * time.abs().max((time + step).abs()) >= period {
                 return Err(StepError::Discard(format!("t = {time} s is too large to resolve the sample period of {period} s")));
             }
+            // A restored state carries its sample clock (next sample index, start time; the
+            // last two entries): one a master crafted may lie 1e308 s away from this step.
+            if let Some(saved) = &self.restored {
+                let (next, start) = (saved[saved.len() - 2], saved[saved.len() - 1]);
+                let due = (time + step - start) / period - next;
+                if !start.is_nan() && !(due <= MAX_SAMPLES_PER_STEP) {
+                    return Err(StepError::Discard(format!(
+                        "the restored sample clock (start {start} s, next sample {next}) is {due:e} samples away from this step"
+                    )));
+                }
+                self.restored = None;
+            }
         }
         let (omega, integrate) = self.read_inputs(v).map_err(StepError::Error)?;
         self.controller.step(time, step, omega, integrate);
@@ -186,7 +200,9 @@ impl Model for ControllerFmu {
     }
 
     fn restore_state(&mut self, _: &Values, state: &[f64]) -> Result<(), String> {
-        self.controller.restore_state(state)
+        self.controller.restore_state(state)?;
+        self.restored = Some(state.to_vec());
+        Ok(())
     }
 }
 

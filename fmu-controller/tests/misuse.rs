@@ -104,3 +104,11 @@ fn a_step_at_a_time_too_large_to_resolve_the_sample_period_is_discarded() {
         (api.fmi2FreeInstance)(c);
     }
 }
+
+/// Regression (found by a 100000-case run, seed 5885): a deserialized state whose sample clock a
+/// master had moved 1e308 s away (checksum recomputed) made the next step take every sample in
+/// between. Such a step is now refused at once with fmi2Discard.
+#[test]
+fn a_replayed_case_with_a_crafted_sample_clock() {
+    misuse::replay(&library(), Some(&rig_pd()), 5885);
+}
