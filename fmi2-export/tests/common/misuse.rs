@@ -776,6 +776,7 @@ pub struct Stepped<'a> {
     sink: Box<Sink>,
     /// Statuses and output bits, in call order: what must not depend on the threads.
     pub trace: Vec<u64>,
+    pub ok_steps: usize,
 }
 
 // Each instance is used by one thread at a time, as FMI allows.
@@ -801,7 +802,7 @@ impl<'a> Stepped<'a> {
             trace.push((api.fmi2EnterInitializationMode)(c) as u64);
             trace.push((api.fmi2ExitInitializationMode)(c) as u64);
         }
-        Stepped { fmu, c, id, sink, trace }
+        Stepped { fmu, c, id, sink, trace, ok_steps: 0 }
     }
 
     pub fn sink_messages(&self) -> Vec<(c_int, String, String)> {
@@ -817,7 +818,9 @@ impl<'a> Stepped<'a> {
             let x = start * (1.0 + 1e-3 * phase.sin()) + 1e-6 * (phase + v.vr as f64).cos();
             self.trace.push(unsafe { (fmu.api.fmi2SetReal)(self.c, &v.vr, 1, &x) } as u64);
         }
-        self.trace.push(unsafe { (fmu.api.fmi2DoStep)(self.c, k as f64 * h, h, 1) } as u64);
+        let status = unsafe { (fmu.api.fmi2DoStep)(self.c, k as f64 * h, h, 1) };
+        self.ok_steps += (status == OK) as usize;
+        self.trace.push(status as u64);
         let outputs: Vec<c_uint> = fmu.vars.iter().filter(|v| v.causality == "output" && v.kind == "Real").map(|v| v.vr).collect();
         let mut out = vec![0.0; outputs.len()];
         self.trace.push(unsafe { (fmu.api.fmi2GetReal)(self.c, outputs.as_ptr(), outputs.len(), out.as_mut_ptr()) } as u64);
@@ -839,6 +842,10 @@ pub fn threads_equal_sequential(library: &Path, description: Option<&str>, threa
         let mut instances: Vec<Stepped> = ids.map(|id| Stepped::new(&fmu, id)).collect();
         for k in 0..steps {
             instances.iter_mut().for_each(|i| i.step(k));
+        }
+        // Equal traces of failed steps would prove nothing: every step must succeed.
+        for i in &instances {
+            assert_eq!(i.ok_steps, steps, "instance {}: {:?}", i.id, i.sink_messages());
         }
         instances.iter().map(|i| i.trace.clone()).collect()
     };
