@@ -64,6 +64,12 @@ struct DiskIo {
     eccentricity: Eccentricity,
 }
 
+/// The longest step, in radians of the fastest mode or of the spin (see `do_step`).
+const MAX_PHASE_PER_STEP: f64 = 4096.0;
+/// The longest step during a speed ramp, as h Omega_max in radians (see `do_step`): about a
+/// second of work on the disk, a step of 64 ms at the default Omega_max.
+const MAX_RUN_UP_TABLE_SPAN: f64 = 64.0;
+
 pub struct RotorFmu {
     stepper: ContactRotorStepper,
     contacts: Vec<ContactIo>,
@@ -340,6 +346,28 @@ impl Model for RotorFmu {
 
     fn do_step(&mut self, v: &mut Values, _time: f64, step: f64) -> Result<(), StepError> {
         let omega = v[self.omega];
+        // Refused before anything changes: the contact check splits a step into up to 2^30
+        // chunks and a matrix exponential of h = 1e308 overflows, so a huge h from a careless
+        // master never returned (h = 300 s took 12 s). 2^12 rad of the fastest motion is 650 periods.
+        let fastest = self.stepper.linear.rotor.frequencies.iter().fold(omega.abs(), |m, &w| m.max(w.abs()));
+        if step * fastest > MAX_PHASE_PER_STEP {
+            return Err(StepError::Discard(format!(
+                "h = {step} s covers {:e} rad of the fastest motion ({fastest:e} rad/s), more than the {MAX_PHASE_PER_STEP:e} rad one step may take",
+                step * fastest
+            )));
+        }
+        // During a ramp the stepper builds a run-up table for this h, with a number of grid
+        // speeds proportional to h Omega_max (about 16 s of work per second of h on the disk at the
+        // default 1000 rad/s): h = 1 s took longer than the fuzz's 20 s hang limit.
+        let omega_max = v[self.omega_max];
+        let ramp = !self.previous_omega.is_nan() && self.previous_omega.to_bits() != omega.to_bits();
+        if ramp && omega.abs() <= omega_max && step * omega_max > MAX_RUN_UP_TABLE_SPAN {
+            return Err(StepError::Discard(format!(
+                "during a speed ramp, h = {step} s times Omega_max = {omega_max} rad/s is {:e} rad, more than the {MAX_RUN_UP_TABLE_SPAN} rad \
+                 the run-up table is built for: take shorter steps or set Omega_max = 0",
+                step * omega_max
+            )));
+        }
         self.modal_force.iter_mut().for_each(|f| *f = 0.0);
         for s in &self.stations {
             if let Some((fz, fy)) = s.force {
