@@ -312,7 +312,10 @@ impl<M: Model> Instance<M> {
     /// The name of a Real variable that is NaN or infinite, if any. No such value may reach the
     /// master with fmi2OK (docs/FMI.md, "Misuse suite"). Does not allocate.
     fn first_non_finite(&self) -> Option<&str> {
-        if self.values.reals.iter().all(|x| x.is_finite()) {
+        // Exponent bits all set is NaN or infinity. An OR over the whole slice, not an `all`
+        // with early exit, so that the check (run after every step) vectorises.
+        const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+        if self.values.reals.iter().fold(0u64, |any, x| any | ((x.to_bits() & EXPONENT == EXPONENT) as u64)) == 0 {
             return None;
         }
         let table = self.definition.table.variables();

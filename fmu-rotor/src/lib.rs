@@ -84,6 +84,8 @@ pub struct RotorFmu {
     /// Speed and length of the previous step (for the angular acceleration); NaN before the first.
     previous_omega: f64,
     previous_step: f64,
+    /// Largest natural frequency of the retained modes [rad/s] (for the step limit of `do_step`).
+    fastest_mode: f64,
     modal_force: Vec<f64>,
     unbalance: Vec<(f64, f64)>,
     /// Station shapes by mode: entry `k * 2S + 2 i (+1)` is the r_z (r_y) of station `i` in mode
@@ -299,6 +301,7 @@ impl Model for RotorFmu {
         Ok((
             t.build(),
             RotorFmu {
+                fastest_mode: stepper.rotor.frequencies.iter().fold(0.0f64, |m, &w| m.max(w.abs())),
                 stepper: ContactRotorStepper::new(stepper, contact_models),
                 contacts,
                 stations: io,
@@ -349,7 +352,7 @@ impl Model for RotorFmu {
         // Refused before anything changes: the contact check splits a step into up to 2^30
         // chunks and a matrix exponential of h = 1e308 overflows, so a huge h from a careless
         // master never returned (h = 300 s took 12 s). 2^12 rad of the fastest motion is 650 periods.
-        let fastest = self.stepper.linear.rotor.frequencies.iter().fold(omega.abs(), |m, &w| m.max(w.abs()));
+        let fastest = self.fastest_mode.max(omega.abs());
         if step * fastest > MAX_PHASE_PER_STEP {
             return Err(StepError::Discard(format!(
                 "h = {step} s covers {:e} rad of the fastest motion ({fastest:e} rad/s), more than the {MAX_PHASE_PER_STEP:e} rad one step may take",
