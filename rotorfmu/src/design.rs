@@ -1,6 +1,6 @@
 //! `rotorfmu design ...`: controller design commands on the library's synthesis.
 
-use rotorsim::control::amb_design::{check_loop, design_amb_hinf, disk_margin_gain_phase, loop_abscissa, sampled_spectral_radius, stability_onset, AmbDesignOptions, LoopCheck, LoopMargins};
+use rotorsim::control::amb_design::{check_loop, design_amb_hinf, disk_margin_gain_phase, loop_abscissa, loop_curves_at, LoopCurves, sampled_spectral_radius, stability_onset, AmbDesignOptions, LoopCheck, LoopMargins};
 use rotorsim::control::amb_plant::{AmbPlantSpec, EffortSignal, HinfWeights};
 use rotorsim::control::{hinf_norm, hinf_synthesis, read_plant_json, HinfOptions, StateSpace};
 use rotorsim::controller::{Controller, ControllerConfig};
@@ -63,6 +63,8 @@ pub struct RigDesignArgs<'a> {
     pub pd_controller: &'a Path,
     pub output: Option<&'a Path>,
     pub report: Option<&'a Path>,
+    /// Figure of the loop's frequency responses and stability over speed (`--plot`).
+    pub plot: Option<&'a Path>,
     /// The command line, recorded in the controller file's header.
     pub command_line: String,
     /// Changes to the preset's weights.
@@ -274,6 +276,9 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
             }
         }
     }
+    if let Some(path) = args.plot {
+        loop_figure(args, &model, &check_spec, &design.controller, &pd, path)?;
+    }
     if let Some(path) = args.report {
         std::fs::write(path, serde_json::to_string_pretty(&report).expect("plain numbers") + "\n").map_err(|e| format!("{}: {e}", path.display()))?;
     }
@@ -328,6 +333,59 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
             Ok(())
         }
     }
+}
+
+/// `design hinf --plot`: the H-infinity and the PD loop on the check model at the design speed,
+/// side by side: the largest singular value of `H`, `S_o` and `T_o`, `J_d`, the worst input
+/// channel's disk margin at each frequency (1 Hz to the Nyquist frequency), and the largest real
+/// part of the closed-loop poles over 0 to 628 rad/s (the stable band is where it is negative).
+fn loop_figure(args: &RigDesignArgs, model: &RotorModel, spec: &AmbPlantSpec, hinf: &StateSpace, pd: &StateSpace, path: &Path) -> Result<(), String> {
+    use crate::plot::{write_figure_with_axes, Axes, Panel, Series, COLORS};
+    let at = |e: String| format!("{}: {e}", args.rotor.display());
+    let two_pi = 2.0 * std::f64::consts::PI;
+    let nyquist_hz = 0.5 * args.sample_rate;
+    let hz: Vec<f64> = (0..400).map(|k| nyquist_hz.powf(k as f64 / 399.0)).collect();
+    let w: Vec<f64> = hz.iter().map(|f| two_pi * f).collect();
+    let mut curves = Vec::new();
+    for k in [hinf, pd] {
+        match loop_curves_at(model, spec, args.check_modes, args.speed, k, &w) {
+            Ok(c) if check_loop(model, spec, args.check_modes, args.speed, k).map_err(at)?.stable() => curves.push(Some(c)),
+            Ok(_) => curves.push(None),
+            Err(e) => return Err(at(e)),
+        }
+    }
+    let names = [format!("H-inf ({})", args.preset), "PD".to_string()];
+    let series = |pick: &dyn Fn(&LoopCurves) -> &Vec<f64>, color: usize, suffix: &str| -> Vec<Series> {
+        curves
+            .iter()
+            .zip(&names)
+            .enumerate()
+            .filter_map(|(i, (c, name))| {
+                c.as_ref().map(|c| Series { label: format!("{name}{suffix}"), points: hz.iter().copied().zip(pick(c).iter().copied()).collect(), color: COLORS[(color + 2 * i) % 4], dashed: i == 1 })
+            })
+            .collect()
+    };
+    let speeds: Vec<f64> = (0..=64).map(|k| 628.0 * k as f64 / 64.0).collect();
+    let mut abscissa = Vec::new();
+    for (i, (k, name)) in [hinf, pd].iter().zip(&names).enumerate() {
+        let points = speeds.iter().map(|&s| loop_abscissa(model, spec, args.check_modes, s, k).map(|a| (s, a))).collect::<Result<Vec<_>, _>>().map_err(at)?;
+        abscissa.push(Series { label: name.clone(), points, color: COLORS[2 * i], dashed: i == 1 });
+    }
+    abscissa.push(Series { label: String::new(), points: vec![(0.0, 0.0), (628.0, 0.0)], color: COLORS[3], dashed: true });
+    let at_speed = format!("Omega = {} rad/s, {} modes", args.speed, args.check_modes);
+    let mut so_to = series(&|c| &c.s_o, 0, " S_o");
+    so_to.extend(series(&|c| &c.t_o, 1, " T_o"));
+    let panels = [
+        Panel { title: format!("sigma_max H, {at_speed}"), x_label: "frequency [Hz]".into(), y_label: "[m/N]".into(), series: series(&|c| &c.h, 0, "") },
+        Panel { title: "sigma_max S_o, T_o".into(), x_label: "frequency [Hz]".into(), y_label: "[-]".into(), series: so_to },
+        Panel { title: "sigma_max J_d".into(), x_label: "frequency [Hz]".into(), y_label: "[N/N]".into(), series: series(&|c| &c.j_d, 0, "") },
+        Panel { title: "input disk margin per frequency".into(), x_label: "frequency [Hz]".into(), y_label: "alpha, worst channel".into(), series: series(&|c| &c.input_disk_margin, 0, "") },
+        Panel { title: "closed loop: max Re(pole)".into(), x_label: "Omega [rad/s]".into(), y_label: "[1/s]".into(), series: abscissa },
+    ];
+    let log_log = Axes { log_x: true, log_y: true };
+    write_figure_with_axes(path, &panels, &[log_log, log_log, log_log, log_log, Axes::default()])?;
+    eprintln!("  figure: {}", path.display());
+    Ok(())
 }
 
 /// `design pd`: decentralised PD gains that make each magnetic bearing the equivalent bearing

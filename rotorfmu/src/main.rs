@@ -257,6 +257,7 @@ fn design_hinf_rig(args: &Args) -> Result<(), String> {
     let preset = o.get("--preset").ok_or_else(|| format!("design hinf --rotor: --preset hard|soft is required\n{USAGE}"))?;
     let pd = o.get("--pd").map(PathBuf::from).unwrap_or_else(|| PathBuf::from("configs/rig-pd-controller.toml"));
     let report = o.get("--report").map(PathBuf::from);
+    let plot = o.get("--plot").map(PathBuf::from);
     let sample_rate = number("--sample-rate", 8192.0)?;
     if !(sample_rate > 0.0) {
         return Err(format!("--sample-rate {sample_rate}: must be > 0 [Hz]"));
@@ -273,6 +274,7 @@ fn design_hinf_rig(args: &Args) -> Result<(), String> {
         pd_controller: &pd,
         output: args.output.as_deref(),
         report: report.as_deref(),
+        plot: plot.as_deref(),
         command_line,
         weight_overrides: design::WeightOverrides {
             displacement_corner_hz: o.get("--wy-corner").map(|_| number("--wy-corner", 0.0)).transpose()?,

@@ -35,10 +35,45 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     ((x0, x1), (y0 - pad, y1 + pad))
 }
 
+/// Axis scales of one panel.
+#[derive(Clone, Copy, Default)]
+pub struct Axes {
+    pub log_x: bool,
+    pub log_y: bool,
+}
+
 /// Writes panels side by side into one figure: SVG, or PNG when the path ends in `.png`.
 pub fn write_figure(path: &Path, panels: &[Panel]) -> Result<(), String> {
+    write_figure_with_axes(path, panels, &vec![Axes::default(); panels.len()])
+}
+
+/// [`write_figure`] with logarithmic axes where `axes` asks for them (one entry per panel). A
+/// logarithmic axis is drawn as the base-10 logarithm of the data, labelled with the values, so
+/// non-positive data there are an error.
+pub fn write_figure_with_axes(path: &Path, panels: &[Panel], axes: &[Axes]) -> Result<(), String> {
     let extension = path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase());
-    let svg = render_svg(panels).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut logged = Vec::new();
+    for (panel, a) in panels.iter().zip(axes.iter().copied().chain(std::iter::repeat(Axes::default()))) {
+        let log = |v: f64, on: bool, what: &str| -> Result<f64, String> {
+            match on {
+                false => Ok(v),
+                true if v > 0.0 => Ok(v.log10()),
+                true => Err(format!("{}: panel \"{}\": {what} value {v} on a logarithmic axis", path.display(), panel.title)),
+            }
+        };
+        let series = panel
+            .series
+            .iter()
+            .map(|s| -> Result<Series, String> {
+                let points = s.points.iter().map(|&(x, y)| Ok((log(x, a.log_x, "x")?, log(y, a.log_y, "y")?))).collect::<Result<_, String>>()?;
+                Ok(Series { label: s.label.clone(), points, color: s.color, dashed: s.dashed })
+            })
+            .collect::<Result<_, _>>()?;
+        logged.push(Panel { title: panel.title.clone(), x_label: panel.x_label.clone(), y_label: panel.y_label.clone(), series });
+    }
+    let mut all_axes = axes.to_vec();
+    all_axes.resize(panels.len(), Axes::default());
+    let svg = render_svg(&logged, &all_axes).map_err(|e| format!("{}: {e}", path.display()))?;
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
@@ -73,21 +108,28 @@ fn rasterise(svg: &str) -> Result<Vec<u8>, String> {
     pixmap.encode_png().map_err(|e| format!("encoding the PNG: {e}"))
 }
 
-fn render_svg(panels: &[Panel]) -> Result<String, String> {
+fn render_svg(panels: &[Panel], axes: &[Axes]) -> Result<String, String> {
     let width = 520 * panels.len() as u32;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (width, 420)).into_drawing_area();
-        draw(&root, panels)?;
+        draw(&root, panels, axes)?;
     }
     Ok(svg)
 }
 
-fn draw(root: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, panels: &[Panel]) -> Result<(), String> {
+/// Tick label of a logarithmic axis: the value whose base-10 logarithm `v` is.
+fn log_tick(v: f64) -> String {
+    let value = 10f64.powf(v);
+    let rounded = format!("{value:.1e}").parse::<f64>().unwrap_or(value);
+    if (1e-2..1e5).contains(&rounded) { format!("{rounded}") } else { format!("{rounded:.0e}") }
+}
+
+fn draw(root: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, panels: &[Panel], axes: &[Axes]) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| e.to_string();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let areas = root.split_evenly((1, panels.len()));
-    for (area, panel) in areas.iter().zip(panels) {
+    for ((area, panel), a) in areas.iter().zip(panels).zip(axes) {
         let ((x0, x1), (y0, y1)) = bounds(panel);
         let mut chart = ChartBuilder::on(area)
             .caption(&panel.title, ("sans-serif", 18))
@@ -96,13 +138,19 @@ fn draw(root: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, panels: &[Pa
             .y_label_area_size(60)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(|e| err(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc(panel.x_label.as_str())
-            .y_desc(panel.y_label.as_str())
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw()
-            .map_err(|e| err(&e))?;
+        let x_ticks = |v: &f64| log_tick(*v);
+        let y_ticks = |v: &f64| log_tick(*v);
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(panel.x_label.as_str()).y_desc(panel.y_label.as_str()).light_line_style(RGBColor(235, 235, 235));
+        // About one label per decade, so that the "nice" steps plotters picks are whole decades.
+        let per_decade = |span: f64| (span.ceil() as usize + 1).clamp(3, 12);
+        if a.log_x {
+            mesh.x_label_formatter(&x_ticks).x_labels(per_decade(x1 - x0));
+        }
+        if a.log_y {
+            mesh.y_label_formatter(&y_ticks).y_labels(per_decade(y1 - y0));
+        }
+        mesh.draw().map_err(|e| err(&e))?;
         for s in &panel.series {
             let style = s.color.stroke_width(2);
             let color = s.color;
@@ -127,4 +175,31 @@ fn draw(root: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, panels: &[Pa
     }
     root.present().map_err(|e| err(&e))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn panel(points: Vec<(f64, f64)>) -> Panel {
+        Panel { title: "t".into(), x_label: "x".into(), y_label: "y".into(), series: vec![Series { label: "s".into(), points, color: COLORS[0], dashed: false }] }
+    }
+
+    #[test]
+    fn logarithmic_axes_refuse_non_positive_data_and_unknown_formats() {
+        let dir = std::env::temp_dir().join(format!("rotorfmu-plot-{}", std::process::id()));
+        let log_log = [Axes { log_x: true, log_y: true }];
+        let good = panel(vec![(1.0, 1e-6), (1e3, 1e-9)]);
+        write_figure_with_axes(&dir.join("ok.svg"), std::slice::from_ref(&good), &log_log).unwrap();
+        let svg = std::fs::read_to_string(dir.join("ok.svg")).unwrap();
+        let labels: Vec<&str> = svg.split("<text").skip(1).filter_map(|t| t.split_once('>')).map(|(_, rest)| rest.split('<').next().unwrap_or("").trim()).collect();
+        // Labelled with the values, one per decade.
+        assert!(labels.contains(&"1e-7") && labels.contains(&"100"), "decade labels missing: {labels:?}");
+        let bad = panel(vec![(1.0, 0.0), (2.0, 1.0)]);
+        let e = write_figure_with_axes(&dir.join("bad.svg"), &[bad], &log_log).unwrap_err();
+        assert!(e.contains("y value 0 on a logarithmic axis"), "{e}");
+        let e = write_figure(&dir.join("plot.txt"), &[good]).unwrap_err();
+        assert!(e.contains("must end in .svg or .png"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

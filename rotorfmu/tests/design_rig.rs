@@ -68,13 +68,15 @@ fn committed_rig_designs_are_stable_with_40_modes_at_the_design_speed() {
 fn design_command_writes_a_controller_and_a_consistent_report() {
     let dir = std::env::temp_dir().join(format!("rotorfmu-design-rig-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let (out, report) = (dir.join("k.toml"), dir.join("k.json"));
+    let (out, report, plot) = (dir.join("k.toml"), dir.join("k.json"), dir.join("k.png"));
     let output = Command::new(env!("CARGO_BIN_EXE_rotorfmu"))
         .current_dir(root())
         .args(["design", "hinf", "--rotor", "configs/rig.toml", "--preset", "hard", "--speed", "151", "--modes", "18"])
         .args(["--damping", "0.002", "--check-damping", "0.002", "--check-modes", "30"])
         .arg("--report")
         .arg(&report)
+        .arg("--plot")
+        .arg(&plot)
         .arg("-o")
         .arg(&out)
         .output()
@@ -95,6 +97,10 @@ fn design_command_writes_a_controller_and_a_consistent_report() {
     let reported = r["hinf_checks"].as_array().unwrap().iter().find(|c| c["speed_rad_s"].as_f64() == Some(151.0)).unwrap();
     // The file stores the matrices in round-trip precision: the same loop to rounding.
     assert!((reported["max_real_part"].as_f64().unwrap() - check.max_real_part).abs() <= 1e-6 * check.max_real_part.abs().max(1.0));
+    // The figure of the loop's frequency responses (its curves are tested in
+    // rotorsim/tests/loop_margins.rs): a PNG, five panels wide.
+    let png = std::fs::read(&plot).unwrap();
+    assert!(png.starts_with(b"\x89PNG") && png.len() > 20_000, "{} bytes", png.len());
     // Without --rotor the plant-JSON form is still required.
     let bad = Command::new(env!("CARGO_BIN_EXE_rotorfmu")).args(["design", "hinf"]).output().unwrap();
     assert!(!bad.status.success());

@@ -5,7 +5,7 @@
 
 use faer::linalg::solvers::DenseSolveCore;
 use faer::Mat;
-use rotorsim::control::amb_design::{check_loop, disk_margin_gain_phase, loop_margins, plant_with_modes};
+use rotorsim::control::amb_design::{check_loop, disk_margin_gain_phase, loop_curves, loop_margins, plant_with_modes};
 use rotorsim::control::amb_plant::AmbPlantSpec;
 use rotorsim::control::StateSpace;
 use rotorsim::rotor::{c64, RotorConfig, RotorModel};
@@ -123,4 +123,32 @@ fn disk_margin_gains_keep_the_loop_stable() {
     for factor in [0.999 * g.min(1e3), 1.001 / g] {
         assert!(scaled(&vec![factor; 4]) < 0.0, "all channels scaled by {factor}: unstable");
     }
+}
+
+/// The plotted curves (`design hinf --plot`) are the same transfer functions: `S_o`, `T_o` and
+/// `J_d` equal the loop closed by hand at every grid point (1e-6: both are direct evaluations of
+/// the same rational functions), no point is above the Hamiltonian peaks, and the per-frequency
+/// disk margin never falls below the loop-at-a-time disk margin (its minimum over frequency).
+#[test]
+fn plotted_curves_equal_the_loop_closed_by_hand() {
+    let model = rig();
+    let spec = AmbPlantSpec::thesis_rig(0.0);
+    let plant = plant_with_modes(&model, &spec, 8, 151.0).unwrap();
+    let k = pd();
+    let margins = loop_margins(&plant, &k).unwrap();
+    let grid: Vec<f64> = (0..200).map(|i| 10f64.powf(0.0 + 5.0 * i as f64 / 199.0)).chain([margins.peak_so.1]).collect();
+    let curves = loop_curves(&plant, &k, &grid).unwrap();
+    for (i, &w) in grid.iter().enumerate() {
+        let (so, jd) = by_hand(&plant, &k, w);
+        let to = &Mat::<c64>::identity(so.nrows(), so.ncols()) - &so;
+        for (name, curve, hand) in [("S_o", curves.s_o[i], sigma_max(&so)), ("T_o", curves.t_o[i], sigma_max(&to)), ("J_d", curves.j_d[i], sigma_max(&jd))] {
+            assert!((curve / hand - 1.0).abs() < 1e-6, "{name} at {w} rad/s: curve {curve}, by hand {hand}");
+        }
+        assert!(curves.s_o[i] <= margins.peak_so.0 * (1.0 + 2e-4) && curves.t_o[i] <= margins.peak_to.0 * (1.0 + 2e-4));
+        let worst_channel = margins.disk_margin_input_loop_at_a_time.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(curves.input_disk_margin[i] >= worst_channel * (1.0 - 2e-4), "disk margin at {w} rad/s {} below its minimum {worst_channel}", curves.input_disk_margin[i]);
+    }
+    // At the reported S_o peak frequency the curve reaches the peak.
+    let last = grid.len() - 1;
+    assert!((curves.s_o[last] / margins.peak_so.0 - 1.0).abs() < 2e-4);
 }

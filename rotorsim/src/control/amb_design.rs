@@ -106,8 +106,20 @@ pub fn disk_margin_gain_phase(alpha: f64) -> (f64, f64) {
     (gain, (2.0 * half.atan()).to_degrees())
 }
 
-/// The transfer functions and margins of [`LoopMargins`] for a stable loop.
-pub fn loop_margins(plant: &AmbPlant, controller: &StateSpace) -> Result<LoopMargins, String> {
+/// The closed-loop transfer functions of a loop `i = K y` (SPEC 7), as systems: `H`
+/// (disturbance forces -> sensor displacements), `S_o`, `T_o = I - S_o`, `S_i` and `J_d` as in
+/// [`LoopMargins`]. Their frequency responses are the curves of `design hinf --plot`.
+#[derive(Clone, Debug)]
+pub struct LoopTransfers {
+    pub h: StateSpace,
+    pub s_o: StateSpace,
+    pub t_o: StateSpace,
+    pub s_i: StateSpace,
+    pub j_d: StateSpace,
+}
+
+/// The systems of [`LoopTransfers`] for the loop `i = K y` around `plant`.
+pub fn loop_transfers(plant: &AmbPlant, controller: &StateSpace) -> Result<LoopTransfers, String> {
     use super::dense::*;
     use faer::Mat;
     let (na, ns) = (plant.actuators, plant.sensors);
@@ -118,11 +130,6 @@ pub fn loop_margins(plant: &AmbPlant, controller: &StateSpace) -> Result<LoopMar
     let b_i = sub(&g.b, 0, n, nd, nu);
     let c_y = sub(&g.c, 0, ny, 0, n);
     let c_rb = sub(&g.c, ny, nd, 0, n);
-    let tol = 1e-4;
-    let norm = |sys: &StateSpace| -> Result<(f64, f64), String> {
-        let h = hinf_norm(&balance_states(sys), tol)?;
-        Ok((h.value, h.peak_frequency))
-    };
     // Output sensitivity: y_m = G i + d_o, i = K y_m; inputs [d_o; i], outputs [y_m; y_m].
     let p_out = StateSpace::new(
         g.a.clone(),
@@ -149,20 +156,80 @@ pub fn loop_margins(plant: &AmbPlant, controller: &StateSpace) -> Result<LoopMar
         blocks(&[&[&zeros(nu, nd), &ki], &[&zeros(ny, nd), &zeros(ny, nu)]]),
     )?;
     let j_d = super::statespace::lft_lower(&p_jd, nu, ny, controller)?;
-    let minus_identity = |s: &StateSpace| StateSpace { d: &eye(s.outputs()) - &s.d, c: -&s.c, ..s.clone() };
+    let t_o = StateSpace { d: &eye(s_o.outputs()) - &s_o.d, c: -&s_o.c, ..s_o.clone() };
+    let h = disturbance_to_sensors(&closed_loop(plant, controller)?, plant.sensors);
+    Ok(LoopTransfers { h, s_o, t_o, s_i, j_d })
+}
+
+/// `S - I/2` restricted to channel `k`: its inverse magnitude at `w` is the channel's symmetric
+/// disk margin at that frequency (the disk margin is the least over frequency).
+fn disk_margin_system(s: &StateSpace, k: usize) -> StateSpace {
+    use super::dense::*;
+    StateSpace { b: sub(&s.b, 0, s.order(), k, 1), c: sub(&s.c, k, 1, 0, s.order()), d: scale(&eye(1), s.d[(k, k)] - 0.5), ..s.clone() }
+}
+
+/// The transfer functions and margins of [`LoopMargins`] for a stable loop.
+pub fn loop_margins(plant: &AmbPlant, controller: &StateSpace) -> Result<LoopMargins, String> {
+    use super::dense::*;
+    let tol = 1e-4;
+    let norm = |sys: &StateSpace| -> Result<(f64, f64), String> {
+        let h = hinf_norm(&balance_states(sys), tol)?;
+        Ok((h.value, h.peak_frequency))
+    };
+    let LoopTransfers { s_o, t_o, s_i, j_d, .. } = loop_transfers(plant, controller)?;
     let minus_half = |s: &StateSpace| StateSpace { d: &s.d - &scale(&eye(s.outputs()), 0.5), ..s.clone() };
-    let channel = |s: &StateSpace, k: usize| StateSpace { b: sub(&s.b, 0, s.order(), k, 1), c: sub(&s.c, k, 1, 0, s.order()), d: sub(&s.d, k, 1, k, 1), ..s.clone() };
-    let loop_at_a_time = |s: &StateSpace| -> Result<Vec<f64>, String> { (0..s.outputs()).map(|k| norm(&minus_half(&channel(s, k))).map(|(v, _)| 1.0 / v)).collect() };
+    let loop_at_a_time = |s: &StateSpace| -> Result<Vec<f64>, String> { (0..s.outputs()).map(|k| norm(&disk_margin_system(s, k)).map(|(v, _)| 1.0 / v)).collect() };
     Ok(LoopMargins {
         peak_jd: norm(&j_d)?,
         peak_so: norm(&s_o)?,
-        peak_to: norm(&minus_identity(&s_o))?,
+        peak_to: norm(&t_o)?,
         peak_si: norm(&s_i)?,
         disk_margin_input_loop_at_a_time: loop_at_a_time(&s_i)?,
         disk_margin_input_multiloop_lower_bound: 1.0 / norm(&minus_half(&s_i))?.0,
         disk_margin_output_loop_at_a_time: loop_at_a_time(&s_o)?,
         disk_margin_output_multiloop_lower_bound: 1.0 / norm(&minus_half(&s_o))?.0,
     })
+}
+
+/// Frequency responses of a loop on a grid, for plots: the largest singular value of each
+/// transfer function of [`LoopTransfers`], and the worst channel's symmetric input disk margin
+/// at each frequency, `min_k 1 / |(S_i)_kk(jw) - 1/2|` (loop at a time).
+#[derive(Clone, Debug)]
+pub struct LoopCurves {
+    /// [rad/s]
+    pub frequencies: Vec<f64>,
+    pub h: Vec<f64>,
+    pub s_o: Vec<f64>,
+    pub t_o: Vec<f64>,
+    pub j_d: Vec<f64>,
+    pub input_disk_margin: Vec<f64>,
+}
+
+pub fn loop_curves(plant: &AmbPlant, controller: &StateSpace, frequencies: &[f64]) -> Result<LoopCurves, String> {
+    let t = loop_transfers(plant, controller)?;
+    let sigma = |s: &StateSpace| -> Result<Vec<f64>, String> {
+        let s = balance_states(s);
+        frequencies.iter().map(|&w| s.sigma_max_at(w)).collect()
+    };
+    let channels: Vec<StateSpace> = (0..t.s_i.outputs()).map(|k| balance_states(&disk_margin_system(&t.s_i, k))).collect();
+    let input_disk_margin = frequencies
+        .iter()
+        .map(|&w| -> Result<f64, String> {
+            let mut worst = f64::INFINITY;
+            for c in &channels {
+                worst = worst.min(1.0 / c.sigma_max_at(w)?);
+            }
+            Ok(worst)
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(LoopCurves { frequencies: frequencies.to_vec(), h: sigma(&t.h)?, s_o: sigma(&t.s_o)?, t_o: sigma(&t.t_o)?, j_d: sigma(&t.j_d)?, input_disk_margin })
+}
+
+/// [`loop_curves`] on the plant of `spec` with `modes` modes at `speed`.
+pub fn loop_curves_at(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: f64, controller: &StateSpace, frequencies: &[f64]) -> Result<LoopCurves, String> {
+    let rotor = ReducedRotor::new(model, Reduction::Modes(modes))?;
+    let plant = amb_plant(&rotor, model, spec, speed)?;
+    loop_curves(&plant, controller, frequencies)
 }
 
 impl LoopCheck {
