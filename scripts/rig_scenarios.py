@@ -349,3 +349,165 @@ def main(argv=None):
 
 if __name__ == "__main__":
     sys.exit(main())
+
+
+# --- Shared by the impulse and run-up scenarios (scripts/scenario_impulse.py, scenario_runup.py) ---
+
+def record_steps(opened, steps, before_step=None, label=None, observer=None):
+    """Steps an opened system `steps` times, recording COLUMNS after every step; before_step(k)
+    is called before step k (to change inputs through a manipulator). Stops, as run_mass_loss
+    does, when a displacement leaves the air gap, a value is not finite or a step fails.
+    Returns (times, values, status, reason, wall seconds)."""
+    from libcosimpy.CosimObserver import CosimObserver
+
+    ex, index, refs = opened.execution, opened.index, opened.refs
+    if observer is None:
+        observer = CosimObserver.create_last_value()
+        ex.add_observer(observer=observer)
+    rotor, controller = index["rotor"], index[opened.controller]
+    rotor_refs = [refs["rotor"][o] for o in ROTOR_OUTPUTS]
+    controller_refs = [refs[opened.controller][c] for c in CURRENTS]
+    dt = opened.step_seconds
+    values = np.full((steps, len(COLUMNS)), np.nan)
+    status, reason, done = "ok", "", 0
+    bar = ProgressBar(steps, label) if label else None
+    start = time.perf_counter()
+    for k in range(steps):
+        if before_step is not None:
+            before_step(k)
+        try:
+            stepped = ex.step(step_count=1)
+        except Exception as error:  # libcosim turns an FMU's fmi2Error into an exception or False
+            stepped, reason = False, f"step at t = {k * dt:.4f} s failed: {error}"
+        if not stepped:
+            status, reason = "unstable", reason or f"step at t = {k * dt:.4f} s failed (fmi error)"
+            break
+        values[k] = observer.last_real_values(slave_index=rotor, variable_references=rotor_refs) + \
+            observer.last_real_values(slave_index=controller, variable_references=controller_refs)
+        done = k + 1
+        if not np.all(np.isfinite(values[k])):
+            status, reason = "unstable", f"non-finite value at t = {(k + 1) * dt:.4f} s"
+            break
+        displacements = values[k, : len(ROTOR_OUTPUTS)]
+        if np.abs(displacements).max() > AIR_GAP:
+            worst = ROTOR_OUTPUTS[int(np.abs(displacements).argmax())]
+            status, reason = "unstable", f"{worst} beyond the {AIR_GAP * 1e3:g} mm air gap at t = {(k + 1) * dt:.4f} s"
+            break
+        if bar:
+            bar.update(k + 1)
+    wall = time.perf_counter() - start
+    if bar:
+        bar.close()
+    return dt * np.arange(1, done + 1), values[:done], status, reason, wall
+
+
+# The linear reference of the PD loop: the free rotor's receptances (`rotorfmu frf` on
+# configs/rig.toml, the description rig_rotor.fmu is built from) closed by hand, per frequency,
+# with the linearised bearing (2.10) F = LP(s) (k_s r + k_i i) and its low-pass (2.13), the PD
+# law of the controller description as the controller FMU realises it, and the co-simulation's
+# delays:
+# - The controller samples at 8192 Hz and discretises i = -(k_p + k_d s / (tau s + 1)) r by zero-
+#   order hold (docs/CONTROLLER.md), its output held between samples. Its frequency response is
+#   C(z) (1 - z^-1) / (s T_s), z = e^{s T_s}, with the derivative's discrete equivalent
+#   (1 - (1 - a) z^-1 / (1 - a z^-1)) / tau, a = e^{-T_s/tau}; measured on the FMU alone (fmpy,
+#   20 and 100 Hz, steps 1e-5 ... 1e-4 s) to 0.05 %. Since tau = 80 us < T_s = 122 us, its
+#   derivative gain is (T_s/tau) / (1 - a) = 1.95 times k_d at low frequency: the FMU's PD damps
+#   about twice as much as the continuous design's d_MB = 3500 N s/m.
+# - Every input is held over a 0.1 ms communication step (a zero-order hold: h/2 of delay on
+#   average): the bearing's own stiffness path rotor -> AMB -> rotor costs two holds, h; the
+#   control path rotor -> controller -> AMB -> rotor three, 1.5 h.
+# At Omega = 0 the planes decouple; at speed the system is isotropic, so a forward-whirling
+# complex amplitude w = r_z + j r_y sees the scalar forward receptance H_zz + j H_yz (docs/RIG.md,
+# "Reading Table 5.4"), and the +-45 deg sensor and bearing axes drop out (equal gains on both
+# axes commute with the rotation).
+RIG_ROTOR_DESCRIPTION = ROOT / "configs" / "rig.toml"
+PD_DESCRIPTION = ROOT / "configs" / "rig-pd-controller.toml"
+ROTORFMU = ROOT / "target" / "release" / "rotorfmu"
+BEARINGS = (("amb_de", "s5"), ("amb_nde", "s11"))
+
+
+def receptances(sources, targets, speed, freqs_hz, rotor=RIG_ROTOR_DESCRIPTION):
+    """{(target, source): forward receptance H_zz + j H_yz [m/N] at each frequency}, from
+    `rotorfmu frf` (one call per pair; two at a time)."""
+    import subprocess
+    import tempfile
+
+    freqs_hz = np.atleast_1d(np.asarray(freqs_hz, dtype=float))
+    # frf takes an even grid START:STOP:N; the scenarios ask for even grids or single points.
+    if len(freqs_hz) > 1 and not np.allclose(np.diff(freqs_hz), freqs_hz[1] - freqs_hz[0], rtol=1e-9, atol=0):
+        raise ValueError("receptances: the frequencies must form an even grid")
+    grid = f"{float(freqs_hz[0])!r}:{float(freqs_hz[-1])!r}:{len(freqs_hz)}"
+    result = {}
+    with tempfile.TemporaryDirectory() as folder:
+        jobs = []
+        for source in sources:
+            for target in targets:
+                path = Path(folder) / f"{source}-{target}.csv"
+                command = [str(ROTORFMU), "frf", str(rotor), "--from", source, "--to", target, "--speed", repr(float(speed)),
+                           "--freqs", grid, "--csv", str(path)]
+                jobs.append(((target, source), path, command))
+        for i in range(0, len(jobs), 2):
+            running = [(key, path, subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True))
+                       for key, path, command in jobs[i:i + 2]]
+            for key, path, process in running:
+                _, error = process.communicate()
+                if process.returncode != 0:
+                    raise RuntimeError(f"rotorfmu frf {key[1]} -> {key[0]} failed: {error.strip()}")
+                data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+                result[key] = (data[:, 1] + 1j * data[:, 2]) + 1j * (data[:, 3] + 1j * data[:, 4])
+    return result
+
+
+def pd_gains(description=PD_DESCRIPTION):
+    """(k_p, k_d, tau, sample rate) of the PD law, equal for both bearings in the rig's description."""
+    model = _read_toml(description)["model"]
+    gains = {(law["k_p"], law["k_d"], law["tau"]) for law in model["pd"]}
+    if len(gains) != 1:
+        raise ValueError(f"{description}: the two PD laws differ; the linear reference assumes one")
+    return gains.pop() + (float(model["sample_rate"]),)
+
+
+def bearing_constants():
+    """(k_i, k_s, omega_cut) of amb.fmu's bearing with i_g = 0 as in the rig's SSPs, (2.6), (2.11)."""
+    p = _read_toml(ROOT / "configs" / "thesis-amb.toml")["parameters"]
+    k_m = 4e-7 * math.pi * p["A_Fe"] * p["n_c"] ** 2 * math.cos(p["alpha_M"]) / 4  # (2.6)
+    return 4 * k_m * p["i0"] / p["s0"] ** 2, 4 * k_m * p["i0"] ** 2 / p["s0"] ** 3, p["omega_cut"]  # (2.11), i_g = 0
+
+
+def pd_loop_response(freqs_hz, speed, source, targets, step=1e-4, sampled=True):
+    """Complex response w = r_z + j r_y per newton of a forward-rotating force at `source`
+    (a z force alone at Omega = 0), at each target station, of the linear PD loop above:
+    {target: array over freqs_hz}. sampled=False: the continuous PD and no co-simulation delays
+    (the thesis's PD-equivalent bearing, but with the bearing's low-pass)."""
+    k_p, k_d, tau, sample_rate = pd_gains()
+    k_i, k_s, omega_cut = bearing_constants()
+    magnets = [b for b, _ in BEARINGS]
+    sensors = [s for _, s in BEARINGS]
+    stations = sorted(set(targets) | set(magnets) | set(sensors))
+    sources = sorted(set(magnets) | {source})
+    H = receptances(sources, stations, speed, freqs_hz)
+    s = 2j * math.pi * np.atleast_1d(np.asarray(freqs_hz, dtype=float))
+    low_pass = omega_cut / (s + omega_cut)
+    if sampled:
+        period = 1.0 / sample_rate
+        z_inv = np.exp(-s * period)
+        a = math.exp(-period / tau)
+        derivative = (1 - (1 - a) * z_inv / (1 - a * z_inv)) / tau
+        hold = np.where(s == 0, 1.0, (1 - z_inv) / np.where(s == 0, 1.0, s * period))
+        controller = (k_p + k_d * derivative) * hold * np.exp(-s * step / 2)
+        bearing_delay = np.exp(-s * step)
+    else:
+        controller, bearing_delay = k_p + k_d * s / (tau * s + 1), 1.0
+    g_stiffness = low_pass * bearing_delay * k_s  # force per metre at the magnet, (2.10)
+    g_control = low_pass * bearing_delay * k_i * controller
+    out = {t: np.zeros(len(s), complex) for t in targets}
+    for n in range(len(s)):
+        Hb = np.array([[H[(b, c)][n] for c in magnets] for b in magnets])  # magnets <- magnet forces
+        Hs = np.array([[H[(q, c)][n] for c in magnets] for q in sensors])  # sensors <- magnet forces
+        hb = np.array([H[(b, source)][n] for b in magnets])
+        hs = np.array([H[(q, source)][n] for q in sensors])
+        # F = g_s (Hb F + hb) - g_c (Hs F + hs): the bearing forces per newton at the source
+        forces = np.linalg.solve(np.eye(2) - g_stiffness[n] * Hb + g_control[n] * Hs, g_stiffness[n] * hb - g_control[n] * hs)
+        for t in targets:
+            out[t][n] = sum(H[(t, c)][n] * forces[i] for i, c in enumerate(magnets)) + H[(t, source)][n]
+    return out
