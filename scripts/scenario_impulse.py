@@ -175,7 +175,7 @@ def plot_runs(runs, path, title, linear=None):
     fig, axes = plt.subplots(len(REPORTED_STATIONS), 1, figsize=(8, 6), sharex=True)
     for ax, station in zip(axes, REPORTED_STATIONS):
         for i, run in enumerate(runs):
-            label = run.system + ("" if run.verdict == "settled" else f" ({run.verdict}{': ' + run.reason if run.reason else ''})")
+            label = run.system + ("" if run.verdict == "settled" else f" ({run.verdict})")
             ax.plot(run.time, run.column(f"{station}.rz") * 1e6, lw=0.8, color=f"C{i}", label=label)
         if linear is not None:
             ax.plot(runs[0].time, linear[station] * 1e6, "k--", lw=0.8, label="PD, linear reference")
