@@ -141,7 +141,7 @@ def plot(run, speeds_hz, linear, path):
     ax.set_xlabel("Omega [rad/s]")
     ax.set_ylabel("orbit radius [um]")
     ax.set_title(f"PD run-up {run.start_hz:g}-{run.stop_hz:g} Hz in {run.duration:g} s, 200 g cm on disk4", fontsize=10)
-    ax.legend(fontsize=7, ncol=2)
+    ax.legend(fontsize=7, ncol=2, loc="upper left")
     fig.tight_layout()
     fig.savefig(path, dpi=70)
     plt.close(fig)

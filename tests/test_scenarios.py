@@ -1,0 +1,190 @@
+"""The thesis scenarios (SPEC 11) at reduced length, each checked against physics it must obey:
+scripts/scenario_impulse.py, scenario_runup.py and scenario_disk_bistability.py (the mass-loss
+scripts, scripts/rig_scenarios.py and scenario_mass_loss.py, are tests/test_main_job.py's).
+
+References, independent of the FMUs:
+- the PD loop's linear model (rig_scenarios.pd_loop_response): the free rotor's receptances from
+  `rotorfmu frf` closed by hand with the sampled PD law, the bearing's linearised law and
+  low-pass and the co-simulation's holds;
+- for the disk system the closed forms of SPEC 9 / thesis (4.11)-(4.12).
+"""
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "scripts"))
+
+import rig_scenarios  # noqa: E402
+import scenario_disk_bistability as bistability  # noqa: E402
+import scenario_impulse as impulse  # noqa: E402
+import scenario_runup as runup  # noqa: E402
+
+SSP = rig_scenarios.SSP_DIR
+
+
+# --- Impulse (thesis 3.4.1) ---
+
+@pytest.fixture(scope="module")
+def pd_impulse():
+    # 0.2 s: the PD loop has settled to 5 % of the peak by 0.15 s (scenario_impulse.py, 0.5 s).
+    return impulse.run_impulse(SSP / "rig_pd.ssp", 0.0, 0.2, 400.0, 0.015, progress=False)
+
+
+def test_the_pulse_is_added_to_the_bearing_force_for_its_steps_only():
+    """libcosim's scenario bias: the rotor's amb_nde.Fz input is the bearing's force (of the
+    step before, the Jacobi transfer) plus the pulse while it lasts, the force alone after."""
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    import tempfile
+
+    opened = rig_scenarios.open_ssp(SSP / "rig_pd.ssp")
+    ex, index, refs = opened.execution, opened.index, opened.refs
+    observer = CosimObserver.create_last_value()
+    ex.add_observer(observer=observer)
+    scenario = CosimManipulator.create_scenario_manager()
+    ex.add_manipulator(manipulator=scenario)
+    with tempfile.TemporaryDirectory() as folder:
+        assert ex.load_scenario(manipulator=scenario, scenario_file=str(impulse._pulse_scenario(400.0, 0.002, folder)))
+        previous_bearing_force = 0.0
+        for k in range(40):  # 20 steps of pulse (2 ms at 0.1 ms), 20 after
+            assert ex.step(step_count=1)
+            rotor_input = observer.last_real_values(slave_index=index["rotor"], variable_references=[refs["rotor"]["amb_nde.Fz"]])[0]
+            bearing_force = observer.last_real_values(slave_index=index["amb_nde"], variable_references=[refs["amb_nde"]["Fz"]])[0]
+            expected = previous_bearing_force + (400.0 if k < 20 else 0.0)
+            assert rotor_input == pytest.approx(expected, abs=1e-9), k  # exact: a sum of two doubles
+            previous_bearing_force = bearing_force
+        assert abs(previous_bearing_force) > 1.0  # the bearing did push back: the comparison is not of zeros
+
+
+def test_pd_impulse_peak_matches_the_linear_loop_and_decays(pd_impulse):
+    assert pd_impulse.status == "ok", pd_impulse.reason
+    linear = impulse.linear_pd_impulse(pd_impulse.time, 400.0, 0.015, impulse.REPORTED_STATIONS)
+    for station in impulse.REPORTED_STATIONS:
+        simulated = np.abs(pd_impulse.column(f"{station}.rz")).max()
+        reference = np.abs(linear[station]).max()
+        # 3 %: measured 1.0 % (amb_nde) and 0.9 % (nde) at 400 N; what is left is the bearing's
+        # cubic nonlinearity at a third of the air gap and the holds treated as pure delays.
+        assert simulated == pytest.approx(reference, rel=0.03), station
+        # The same instant: the first swing is the same motion, not merely the same size.
+        assert abs(pd_impulse.peak_time(station) - float(pd_impulse.time[np.argmax(np.abs(linear[station]))])) < 1e-3, station
+        # Decays: below 5 % of the peak over the last 10 % of the 0.2 s run.
+        assert pd_impulse.residual(station) < impulse.SETTLED_FRACTION, station
+    assert pd_impulse.verdict == "settled"
+    # The non-driven end (overhung disk4) swings more than the magnet that pushed it.
+    assert pd_impulse.peak("nde") > pd_impulse.peak("amb_nde")
+
+
+def test_hinf_designs_at_rest_do_not_settle_and_do_at_their_design_speed(pd_impulse):
+    """The LTI H-infinity designs at 151 rad/s are unstable at rest on the linear 40-mode model
+    (docs/CONTROL.md: stable only within 111-193 / 127-179 rad/s): after the pulse their loops
+    grow until a step fails or the bearing's limits hold a limit cycle. At 151 rad/s both take
+    the pulse with a smaller first swing than PD (thesis 3.4.1: the hard controller's peak is
+    15-20 % below PD's)."""
+    for name in ("rig_hinf_hard", "rig_hinf_soft"):
+        at_rest = impulse.run_impulse(SSP / f"{name}.ssp", 0.0, 0.25, 400.0, 0.015, progress=False)
+        assert at_rest.verdict in ("unstable", "not settled"), name
+        if at_rest.status == "ok":  # held by the current limits: the orbit is still near its peak
+            assert at_rest.residual("amb_nde") > 0.5, name
+        spinning = impulse.run_impulse(SSP / f"{name}.ssp", 151.0, 0.05, 400.0, 0.015, progress=False)
+        assert spinning.status == "ok", (name, spinning.reason)
+        for station in impulse.REPORTED_STATIONS:
+            assert spinning.peak(station) < pd_impulse.peak(station), (name, station)
+
+
+def test_impulse_script_writes_its_table_and_plots(tmp_path):
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "scenario_impulse.py"), "--duration", "0.03",
+                           "--out", str(tmp_path), "--no-progress"], capture_output=True, text=True, timeout=300, check=True)
+    assert f"output folder: {tmp_path}" in done.stdout
+    rows = (tmp_path / "impulse.csv").read_text().splitlines()
+    assert len(rows) == 1 + 6  # three controllers, at rest and at 151 rad/s
+    assert all(row.split(",")[4] in ("settled", "not settled", "unstable") for row in rows[1:])
+    for name in ("impulse_rest.png", "impulse_151.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
+
+
+# --- Run-up (thesis 3.4.3) ---
+
+def test_pd_runup_follows_the_linear_synchronous_response():
+    # 16 -> 28 Hz in 6 s (2 Hz/s) around the PD loop's resonance at 22-23 Hz.
+    run = runup.run_runup(start_hz=16.0, stop_hz=28.0, duration=6.0, progress=False)
+    assert run.status == "ok", run.reason
+    speeds = runup.grid(16.0, 28.0, 1.0)
+    linear = runup.linear_amplitudes(speeds)
+    for station in runup.REPORTED_STATIONS:
+        simulated = run.amplitude(station, speeds)
+        # 6 %: measured at most 2.7 % here and 4.3 % over the full 2-30 Hz run at 1 Hz/s; the
+        # linear loop treats the 10 kHz holds and the 8192 Hz sampling as delays, leaves out the
+        # bearing's cubic term and the ramp's lag.
+        np.testing.assert_allclose(simulated, linear[station], rtol=0.06, err_msg=station)
+        simulated_speed, simulated_peak = runup.simulated_peak(run, station)
+        linear_speed, linear_peak = runup.peak(speeds, linear[station])
+        # The critical speed: within 2 rad/s (measured 0.8-1.3 rad/s at 1 Hz/s; the parabola
+        # through a 1 Hz grid and the ramp's lag of about 0.3 Hz at 2 Hz/s).
+        assert abs(simulated_speed - linear_speed) * 2 * math.pi < 2.0, station
+        assert simulated_peak == pytest.approx(linear_peak, rel=0.06), station
+    # The PD resonance lies between 135 and 150 rad/s (the loop's first bending mode; the thesis
+    # measured its PD maximum at 120-130 rad/s: docs/SCENARIOS.md).
+    assert 135 < runup.peak(speeds, linear["nde"])[0] * 2 * math.pi < 150
+
+
+def test_runup_script_writes_its_table_and_plot(tmp_path):
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "scenario_runup.py"), "--start-hz", "20", "--stop-hz", "22",
+                           "--duration", "0.5", "--grid-hz", "1", "--out", str(tmp_path), "--no-progress"],
+                          capture_output=True, text=True, timeout=300, check=True)
+    assert "peak" in done.stdout
+    header = (tmp_path / "runup.csv").read_text().splitlines()[0]
+    assert "nde_sim_um" in header and "nde_linear_um" in header
+    assert (tmp_path / "runup.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# --- Disk system bistability (thesis 4.4) ---
+
+@pytest.fixture(scope="module")
+def bistable():
+    # The full 16 s ramp; a 0.25 ms step still has two or more points inside each ~0.6 ms impact.
+    return bistability.run_bistability(180.0, 0.4e-3, 16.0, 2.5e-4)
+
+
+def test_contact_free_orbit_is_the_closed_form(bistable):
+    assert bistable.status == "ok", bistable.reason
+    eps_c = bistability.contact_threshold(180.0)
+    assert eps_c == pytest.approx(0.3305e-3, rel=1e-3)  # SPEC 9 / docs/CONTACT.md
+    rate = bistable.eps_max / (bistable.duration / 2)
+    eps_at_output = bistable.eps + rate * bistable.step / 2  # eps is held at the step's midpoint
+    free = bistable.up & (bistable.time > 1.0) & (bistable.eps < 0.95 * eps_c)  # the start transient decays as e^{-14 t}
+    assert not bistable.in_contact[free].any()
+    ramp = bistability.contact_free_radius(eps_at_output[free], 180.0, rate)
+    # The ramp's exact particular solution: measured 4e-7 (at a 0.1 ms step); 1e-5 allows for the
+    # transient's remainder e^{-14} and the staircase of eps.
+    np.testing.assert_allclose(bistable.radius[free], ramp, rtol=1e-5)
+    # The synchronous steady state |F_d| / |K_w| itself, to the ramp's lag: measured 0.27 % for eps > 0.15 mm.
+    late = free & (bistable.eps > 0.15e-3)
+    np.testing.assert_allclose(bistable.radius[late], bistability.contact_free_radius(eps_at_output[late], 180.0), rtol=0.005)
+
+
+def test_contact_starts_at_the_threshold_and_persists_below_it(bistable):
+    eps_c = bistability.contact_threshold(180.0)
+    first, last = bistable.first_contact(), bistable.last_contact()
+    # Up: contact once |F_d| exceeds s_c |K_w|, late only by the ramp's lag (measured +0.12 %).
+    assert eps_c < first < 1.005 * eps_c
+    # Down: hysteresis. Contact persists well below eps_c (thesis 4.4: "almost until the minimum
+    # unbalance for stable contact modes", eps = 0.133 mm = 0.40 eps_c); measured 0.1258 mm.
+    assert last < 0.6 * eps_c
+    assert last == pytest.approx(bistability.THESIS_MIN_CONTACT_ECCENTRICITY, rel=0.10)
+    # Free again at the end: the orbit is back on the closed form.
+    end = bistable.time > bistable.duration - 1.0
+    assert not bistable.in_contact[end].any()
+
+
+def test_bistability_script_writes_its_table_and_plot(tmp_path):
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "scenario_disk_bistability.py"), "--duration", "2",
+                           "--step", "1e-3", "--out", str(tmp_path)], capture_output=True, text=True, timeout=300, check=True)
+    assert "eps_c = " in done.stdout
+    assert (tmp_path / "bistability.csv").read_text().splitlines()[0] == "time,eps_m,radius_m,Fr_N,in_contact"
+    assert (tmp_path / "bistability.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
