@@ -500,14 +500,12 @@ def pd_loop_response(freqs_hz, speed, source, targets, step=1e-4, sampled=True):
         controller, bearing_delay = k_p + k_d * s / (tau * s + 1), 1.0
     g_stiffness = low_pass * bearing_delay * k_s  # force per metre at the magnet, (2.10)
     g_control = low_pass * bearing_delay * k_i * controller
-    out = {t: np.zeros(len(s), complex) for t in targets}
-    for n in range(len(s)):
-        Hb = np.array([[H[(b, c)][n] for c in magnets] for b in magnets])  # magnets <- magnet forces
-        Hs = np.array([[H[(q, c)][n] for c in magnets] for q in sensors])  # sensors <- magnet forces
-        hb = np.array([H[(b, source)][n] for b in magnets])
-        hs = np.array([H[(q, source)][n] for q in sensors])
-        # F = g_s (Hb F + hb) - g_c (Hs F + hs): the bearing forces per newton at the source
-        forces = np.linalg.solve(np.eye(2) - g_stiffness[n] * Hb + g_control[n] * Hs, g_stiffness[n] * hb - g_control[n] * hs)
-        for t in targets:
-            out[t][n] = sum(H[(t, c)][n] * forces[i] for i, c in enumerate(magnets)) + H[(t, source)][n]
-    return out
+    # F = g_s (Hb F + hb) - g_c (Hs F + hs): the bearing forces per newton at the source, one
+    # 2 x 2 solve per frequency (Hb: magnets <- magnet forces, Hs: sensors <- magnet forces).
+    Hb = np.stack([np.stack([H[(b, c)] for c in magnets], -1) for b in magnets], -2)
+    Hs = np.stack([np.stack([H[(q, c)] for c in magnets], -1) for q in sensors], -2)
+    hb = np.stack([H[(b, source)] for b in magnets], -1)
+    hs = np.stack([H[(q, source)] for q in sensors], -1)
+    system = np.eye(2) - g_stiffness[:, None, None] * Hb + g_control[:, None, None] * Hs
+    forces = np.linalg.solve(system, (g_stiffness[:, None] * hb - g_control[:, None] * hs)[..., None])[..., 0]
+    return {t: sum(H[(t, c)] * forces[:, i] for i, c in enumerate(magnets)) + H[(t, source)] for t in targets}

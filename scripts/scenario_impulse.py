@@ -122,12 +122,13 @@ def run_impulse(system, omega=0.0, duration=0.5, pulse=400.0, pulse_length=0.015
     return ImpulseRun(opened.name, omega, pulse, pulse_length, duration, times, values, status, reason, wall)
 
 
-def linear_pd_impulse(times, pulse, pulse_length, stations, speed=0.0, period=4.0, max_hz=1000.0):
+def linear_pd_impulse(times, pulse, pulse_length, stations, speed=0.0, period=2.0, max_hz=500.0):
     """The PD loop's linear response to the pulse at rest (z force, z response), by inverse FFT
     of the closed-loop receptance (rig_scenarios.pd_loop_response) times the pulse's spectrum,
-    on a grid of `period` seconds (the response has decayed long before: the slowest PD pole
-    has Re -6.8 1/s, docs/CONTROL.md) up to max_hz (the 15 ms pulse's spectrum and the
-    receptance are both down by orders of magnitude there). Returns {station: rz at times}."""
+    on a grid of `period` seconds (the response has decayed long before: the PD loop settles
+    to 5 % in 0.15 s) up to max_hz (there the pulse's spectrum is down to 4 % of its value at 0
+    and the receptance, a mass line, to 2e-3 of that at the 20 Hz swing). Returns {station: rz
+    at times}."""
     if speed != 0.0:
         raise ValueError("linear_pd_impulse: at speed a z force excites forward and backward whirl; only Omega = 0 is done")
     samples = int(round(period * 2 * max_hz))
