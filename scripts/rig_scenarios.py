@@ -406,13 +406,14 @@ def record_steps(opened, steps, before_step=None, label=None, observer=None):
 # with the linearised bearing (2.10) F = LP(s) (k_s r + k_i i) and its low-pass (2.13), the PD
 # law of the controller description as the controller FMU realises it, and the co-simulation's
 # delays:
-# - The controller samples at 8192 Hz and discretises i = -(k_p + k_d s / (tau s + 1)) r by zero-
-#   order hold (docs/CONTROLLER.md), its output held between samples. Its frequency response is
-#   C(z) (1 - z^-1) / (s T_s), z = e^{s T_s}, with the derivative's discrete equivalent
-#   (1 - (1 - a) z^-1 / (1 - a z^-1)) / tau, a = e^{-T_s/tau}; measured on the FMU alone (fmpy,
-#   20 and 100 Hz, steps 1e-5 ... 1e-4 s) to 0.05 %. Since tau = 80 us < T_s = 122 us, its
-#   derivative gain is (T_s/tau) / (1 - a) = 1.95 times k_d at low frequency: the FMU's PD damps
-#   about twice as much as the continuous design's d_MB = 3500 N s/m.
+# - The controller samples at 8192 Hz and realises i = -(k_p + k_d s / (tau s + 1)) r with the
+#   derivative filter by backward Euler (docs/CONTROLLER.md), its output held between samples.
+#   Its frequency response is C(z) (1 - z^-1) / (s T_s), z = e^{s T_s}, with the derivative's
+#   discrete equivalent (1 - (1 - a) / (1 - a z^-1)) / tau, a = tau / (tau + T_s), whose
+#   low-frequency gain is exactly k_d: the loop has the designed d_MB = 3500 N s/m. (Until
+#   2026-12-15 the filter was discretised by zero-order hold, a = e^{-T_s/tau}, which with
+#   tau = 80 us < T_s = 122 us made the derivative gain (T_s/tau) / (1 - a) = 1.95 k_d: this
+#   reference, measured against the FMU alone to 0.05 %, found it.)
 # - Every input is held over a 0.1 ms communication step (a zero-order hold: h/2 of delay on
 #   average): the bearing's own stiffness path rotor -> AMB -> rotor costs two holds, h; the
 #   control path rotor -> controller -> AMB -> rotor three, 1.5 h.
@@ -491,8 +492,8 @@ def pd_loop_response(freqs_hz, speed, source, targets, step=1e-4, sampled=True):
     if sampled:
         period = 1.0 / sample_rate
         z_inv = np.exp(-s * period)
-        a = math.exp(-period / tau)
-        derivative = (1 - (1 - a) * z_inv / (1 - a * z_inv)) / tau
+        a = tau / (tau + period)
+        derivative = (1 - (1 - a) / (1 - a * z_inv)) / tau
         hold = np.where(s == 0, 1.0, (1 - z_inv) / np.where(s == 0, 1.0, s * period))
         controller = (k_p + k_d * derivative) * hold * np.exp(-s * step / 2)
         bearing_delay = np.exp(-s * step)

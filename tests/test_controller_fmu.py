@@ -1,9 +1,9 @@
 """The controller FMU (target/fmu/rig_pd.fmu, configs/rig-pd-controller.toml) in fmpy and
 libcosim, against the PD difference equation written out in numpy (independent of the Rust code):
-per bearing axis, the realisable derivative's filter tau x' = r - x under zero-order hold,
-x+ = e^{-Ts/tau} x + (1 - e^{-Ts/tau}) r, and the current i = k_d (x - r) / tau - k_p r, with
-the sensor signals rotated by -45 deg into the bearing axes. The FMU's exponential is a Pade
-approximant, so the agreement is to rounding (1e-10 relative asserted)."""
+per bearing axis, the realisable derivative's filter tau x' = r - x by backward Euler,
+x_k = (tau x_{k-1} + Ts r_k) / (tau + Ts), and the current i_k = -k_p r_k - k_d (r_k - x_k) / tau,
+with the sensor signals rotated by -45 deg into the bearing axes (docs/CONTROLLER.md). The
+agreement is to rounding (1e-10 relative asserted)."""
 
 import math
 from pathlib import Path
@@ -18,14 +18,13 @@ K_P, K_D, TAU, ANGLE = 6012.807, 6.215033, 8.0e-5, -math.pi / 4
 
 def reference(u):
     """u: samples x 4 (s5.rz, s5.ry, s11.rz, s11.ry) held from each sample; currents per sample."""
-    phi = math.exp(-TS / TAU)
     c, s = math.cos(ANGLE), math.sin(ANGLE)
     x = np.zeros(4)
     out = []
     for row in u:
         r = np.array([c * row[0] + s * row[1], -s * row[0] + c * row[1], c * row[2] + s * row[3], -s * row[2] + c * row[3]])
-        out.append(K_D * (x - r) / TAU - K_P * r)
-        x = phi * x + (1 - phi) * r
+        x = (TAU * x + TS * r) / (TAU + TS)
+        out.append(-K_P * r - K_D * (r - x) / TAU)
     return np.array(out)
 
 

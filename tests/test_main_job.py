@@ -84,9 +84,10 @@ def _linearity_deviation(small, large, factor):
 def test_the_pd_response_scales_linearly_with_the_mass_loss(pd_run):
     """The closed loop is linear for small orbits: half the mass loss gives half the response. The
     bearing's differential magnet pair is odd in displacement and current, so what is left is
-    cubic: the deviation from linearity falls with the square of the orbit. Measured at 125 rad/s:
-    4.2e-3 of the peak for 100 -> 200 g cm (orbits up to 0.26 mm at the non-driven end, 1.2 mm
-    air gap), 1.7e-4 for 20 -> 40 g cm, a ratio of 0.040 = (1/5)^2."""
+    cubic: the deviation from linearity falls with the square of the orbit. Measured at 125 rad/s
+    (the PD loop's first resonance): 1.17e-2 of the peak for 100 -> 200 g cm (steady orbits up to
+    0.36 mm at the non-driven end, 1.2 mm air gap; a cubic remainder is at most of the order of
+    (0.36 / 1.2)^2 = 0.09, 3e-2 asserted), 4.8e-4 for 20 -> 40 g cm, a ratio of 0.041 = (1/5)^2."""
     def run(fraction):
         result = rig_scenarios.run_mass_loss(rig_scenarios.DEFAULT_SYSTEM, OMEGA, DURATION, MASS_LOSS_TIME,
                                              mass_loss=fraction * rig_scenarios.MASS_LOSS_KG_M, progress=False)
@@ -99,13 +100,13 @@ def test_the_pd_response_scales_linearly_with_the_mass_loss(pd_run):
         assert pd_run.steady_amplitude_after(station) / half.steady_amplitude_after(station) == pytest.approx(2.0, rel=1e-2), station
     at_thesis_size = _linearity_deviation(half, pd_run, 2.0)
     at_fifth_size = _linearity_deviation(tenth, fifth, 2.0)
-    assert 0 < at_thesis_size < 1e-2
+    assert 0 < at_thesis_size < 3e-2
     # Cubic remainder: five times smaller orbits, 25 times smaller deviation.
     assert at_fifth_size / at_thesis_size == pytest.approx(1 / 25, rel=0.1)
 
 
 def test_a_run_that_leaves_the_air_gap_is_reported_unstable_not_raised():
-    # 10 times the thesis's mass loss throws the non-driven end (0.26 mm for 200 g cm) past the
+    # 10 times the thesis's mass loss throws the non-driven end (0.36 mm for 200 g cm) past the
     # 1.2 mm air gap.
     run = rig_scenarios.run_mass_loss(rig_scenarios.DEFAULT_SYSTEM, OMEGA, DURATION, MASS_LOSS_TIME,
                                       mass_loss=10 * rig_scenarios.MASS_LOSS_KG_M, progress=False)

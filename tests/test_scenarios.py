@@ -32,8 +32,9 @@ SSP = rig_scenarios.SSP_DIR
 
 @pytest.fixture(scope="module")
 def pd_impulse():
-    # 0.2 s: the PD loop has settled to 5 % of the peak by 0.15 s (scenario_impulse.py, 0.5 s).
-    return impulse.run_impulse(SSP / "rig_pd.ssp", 0.0, 0.2, 400.0, 0.015, progress=False)
+    # 0.4 s: the PD loop (d_MB = 3500 N s/m) has settled to 5 % of the peak by 0.25 s
+    # (scenario_impulse.py runs 0.5 s).
+    return impulse.run_impulse(SSP / "rig_pd.ssp", 0.0, 0.4, 400.0, 0.015, progress=False)
 
 
 def test_the_pulse_is_added_to_the_bearing_force_for_its_steps_only():
@@ -73,8 +74,12 @@ def test_pd_impulse_peak_matches_the_linear_loop_and_decays(pd_impulse):
         assert simulated == pytest.approx(reference, rel=0.03), station
         # The same instant: the first swing is the same motion, not merely the same size.
         assert abs(pd_impulse.peak_time(station) - float(pd_impulse.time[np.argmax(np.abs(linear[station]))])) < 1e-3, station
-        # Decays: below 5 % of the peak over the last 10 % of the 0.2 s run.
+        # Decays: below 5 % of the peak over the last 10 % of the 0.4 s run, as the linear loop
+        # does (its tail, measured: 1.6 % against the simulation's 2.0 %; 1 % of the peak allowed).
         assert pd_impulse.residual(station) < impulse.SETTLED_FRACTION, station
+        tail = pd_impulse.time > pd_impulse.time[-1] - 0.1 * pd_impulse.duration
+        linear_tail = np.abs(linear[station])[tail].max() / reference
+        assert abs(pd_impulse.residual(station) - linear_tail) < 0.01, station
     assert pd_impulse.verdict == "settled"
     # The non-driven end (overhung disk4) swings more than the magnet that pushed it.
     assert pd_impulse.peak("nde") > pd_impulse.peak("amb_nde")
@@ -111,16 +116,18 @@ def test_impulse_script_writes_its_table_and_plots(tmp_path):
 # --- Run-up (thesis 3.4.3) ---
 
 def test_pd_runup_follows_the_linear_synchronous_response():
-    # 16 -> 28 Hz in 6 s (2 Hz/s) around the PD loop's resonance at 22-23 Hz.
-    run = runup.run_runup(start_hz=16.0, stop_hz=28.0, duration=6.0, progress=False)
+    # 16 -> 28 Hz in 6 s (2 Hz/s) around the PD loop's resonance at 20 Hz, with a quarter of the
+    # thesis's 200 g cm so that the bearing's cubic term (+1.4 % at the peak with the full
+    # unbalance) stays out of a comparison with the linear loop.
+    unbalance = runup.UNBALANCE_KG_M / 4
+    run = runup.run_runup(start_hz=16.0, stop_hz=28.0, duration=6.0, unbalance=unbalance, progress=False)
     assert run.status == "ok", run.reason
     speeds = runup.grid(16.0, 28.0, 1.0)
-    linear = runup.linear_amplitudes(speeds)
+    linear = runup.linear_amplitudes(speeds, unbalance=unbalance)
     for station in runup.REPORTED_STATIONS:
         simulated = run.amplitude(station, speeds)
-        # 6 %: measured at most 2.7 % here and 4.3 % over the full 2-30 Hz run at 1 Hz/s; the
-        # linear loop treats the 10 kHz holds and the 8192 Hz sampling as delays, leaves out the
-        # bearing's cubic term and the ramp's lag.
+        # 6 %: measured at most 4.7 % here (3.7 % at 1 Hz/s: part of it is the ramp); the
+        # linear loop treats the 10 kHz holds and the 8192 Hz sampling as delays.
         np.testing.assert_allclose(simulated, linear[station], rtol=0.06, err_msg=station)
         simulated_speed, simulated_peak = runup.simulated_peak(run, station)
         linear_speed, linear_peak = runup.peak(speeds, linear[station])
@@ -128,9 +135,9 @@ def test_pd_runup_follows_the_linear_synchronous_response():
         # through a 1 Hz grid and the ramp's lag of about 0.3 Hz at 2 Hz/s).
         assert abs(simulated_speed - linear_speed) * 2 * math.pi < 2.0, station
         assert simulated_peak == pytest.approx(linear_peak, rel=0.06), station
-    # The PD resonance lies between 135 and 150 rad/s (the loop's first bending mode; the thesis
-    # measured its PD maximum at 120-130 rad/s: docs/SCENARIOS.md).
-    assert 135 < runup.peak(speeds, linear["nde"])[0] * 2 * math.pi < 150
+    # The PD resonance lies between 120 and 135 rad/s (the loop's first bending mode, 125 rad/s;
+    # the thesis measured its PD maximum at 120-130 rad/s: docs/SCENARIOS.md).
+    assert 120 < runup.peak(speeds, linear["nde"])[0] * 2 * math.pi < 135
 
 
 def test_runup_script_writes_its_table_and_plot(tmp_path):

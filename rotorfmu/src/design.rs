@@ -1,6 +1,6 @@
 //! `rotorfmu design ...`: controller design commands on the library's synthesis.
 
-use rotorsim::control::amb_design::{check_loop, design_amb_hinf, disk_margin_gain_phase, loop_abscissa, loop_curves_at, LoopCurves, sampled_spectral_radius, stability_onset, AmbDesignOptions, LoopCheck, LoopMargins};
+use rotorsim::control::amb_design::{check_loop, design_amb_hinf, disk_margin_gain_phase, loop_abscissa, loop_curves_at, LoopCurves, sampled_spectral_radius, sampled_spectral_radius_of, stability_onset, AmbDesignOptions, LoopCheck, LoopMargins};
 use rotorsim::control::amb_plant::{AmbPlantSpec, EffortSignal, HinfWeights};
 use rotorsim::control::{hinf_norm, hinf_synthesis, read_plant_json, HinfOptions, StateSpace};
 use rotorsim::controller::{Controller, ControllerConfig};
@@ -185,6 +185,12 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
     let design = design_amb_hinf(&model, &spec, &options).map_err(at)?;
     let design_seconds = started.elapsed().as_secs_f64();
     let (pd_config, pd) = controller_law(args.pd_controller)?;
+    // What the controller FMU runs at the sample rate (its PD derivative is backward Euler, not a
+    // zero-order hold of the continuous law).
+    let mut sampled_config = pd_config.clone();
+    sampled_config.sample_rate = Some(args.sample_rate);
+    let pd_sampled = Controller::sampled_law(&sampled_config).map_err(|e| format!("{}: {e}", args.pd_controller.display()))?;
+    let pd_sampled = StateSpace { sample_time: Some(1.0 / args.sample_rate), ..StateSpace::new(pd_sampled.a, pd_sampled.b, pd_sampled.c, pd_sampled.d)? };
     let mut hinf_checks = Vec::new();
     let mut pd_checks = Vec::new();
     let design_check = check_loop(&model, &spec, args.modes, args.speed, &design.controller).map_err(at)?;
@@ -196,7 +202,7 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
         .iter()
         .map(|&w| -> Result<(f64, f64, f64), String> {
             let h = sampled_spectral_radius(&model, &check_spec, args.check_modes, w, &design.controller, args.sample_rate)?;
-            let p = sampled_spectral_radius(&model, &check_spec, args.check_modes, w, &pd, args.sample_rate)?;
+            let p = sampled_spectral_radius_of(&model, &check_spec, args.check_modes, w, &pd_sampled, args.sample_rate)?;
             Ok((w, h, p))
         })
         .collect::<Result<_, _>>()

@@ -186,6 +186,30 @@ impl Lti {
     }
 }
 
+/// The sampled PD law: each axis's derivative filter `tau x' = r - x` by backward Euler at the
+/// sample period `h`, `x_k = (tau x_{k-1} + h r_k) / (tau + h)`, so the derivative term
+/// `(r_k - x_k) / tau = (r_k - x_{k-1}) / (tau + h)`. With the state `s_k = x_{k-1}`:
+/// `Phi = tau / (tau + h)`, `Gamma = h / (tau + h)`, `C = k_d / (tau + h)`,
+/// `D = -(k_p + k_d / (tau + h))`. On a ramp `r_k = v k h` the derivative term is exactly
+/// `k_d v`, for any `tau`: the bearing damping `d_MB = k_i k_d` of `design pd` (2.16) is what
+/// the sampled loop gets. (A zero-order hold of the filter, `Phi = e^{-h/tau}`, multiplies the
+/// low-frequency derivative gain by `(h/tau) / (1 - e^{-h/tau})`: 1.95 for the rig's
+/// `tau = 80 us` at 8192 Hz, nearly twice the designed damping.)
+///
+/// In matrix form on the PD law of `Controller::pd_law` (one filter state per axis, `A` diagonal
+/// with `-1/tau`, `B = T^-1 E`, `T = diag(tau)`): `Phi = diag(tau / (tau + h))`,
+/// `Gamma = diag(tau h / (tau + h)) B`, `C~ = C diag(tau / (tau + h))`, `D~ = D + (C - C~) T B`.
+pub fn pd_backward_euler(lti: &Lti, h: f64) -> Lti {
+    let n = lti.order();
+    let tau: Vec<f64> = (0..n).map(|x| -1.0 / lti.a[(x, x)]).collect();
+    let keep: Vec<f64> = tau.iter().map(|t| t / (t + h)).collect();
+    let phi = Mat::from_fn(n, n, |r, c| if r == c { keep[r] } else { 0.0 });
+    let gamma = Mat::from_fn(n, lti.b.ncols(), |r, c| lti.b[(r, c)] * tau[r] * h / (tau[r] + h));
+    let c_new = Mat::from_fn(lti.c.nrows(), n, |r, c| lti.c[(r, c)] * keep[c]);
+    let d = Mat::from_fn(lti.d.nrows(), lti.d.ncols(), |r, col| lti.d[(r, col)] + (0..n).map(|x| (lti.c[(r, x)] - c_new[(r, x)]) * tau[x] * lti.b[(x, col)]).sum::<f64>());
+    Lti { a: phi, b: gamma, c: c_new, d }
+}
+
 /// Step matrices `[Phi | Gamma]` and `[C | D]`, row-major, for the hot loop.
 #[derive(Clone, Debug)]
 struct StepLaw {
@@ -321,7 +345,13 @@ impl Controller {
         let law = if !config.pd.is_empty() {
             let (lti, found) = Self::pd_law(config, &mut integrators)?;
             feedthrough = period.is_none() && found;
-            Self::linear(lti, period)
+            match period {
+                Some(ts) => {
+                    let sampled = pd_backward_euler(&lti, ts);
+                    Law::Linear { law: StepLaw::new(&sampled.a, &sampled.b, &sampled.c, &sampled.d), continuous: None }
+                }
+                None => Self::linear(lti, period),
+            }
         } else if let Some(s) = &config.state_space {
             let lti = Lti::from_config("state_space", s, inputs, outputs)?;
             match (s.domain, period) {
@@ -414,6 +444,29 @@ impl Controller {
         match &config.state_space {
             Some(s) if s.domain == Domain::Continuous => Lti::from_config("state_space", s, inputs, outputs),
             Some(_) => Err("state_space.domain = \"discrete\": not a continuous law".into()),
+            None => Err("no PD or state-space law (an LPV law is scheduled, not one LTI law)".into()),
+        }
+    }
+
+    /// The linear law the controller runs at its sample rate, as `(Phi, Gamma, C, D)` in an
+    /// [`Lti`] (`x+ = Phi x + Gamma y`, `i = C x + D y`): PD axes by [`pd_backward_euler`],
+    /// continuous state-space laws by zero-order hold, discrete ones as given. For sampled
+    /// closed-loop analysis of exactly what the FMU computes. Needs `sample_rate`; integrators
+    /// and LPV laws are refused, as in [`Controller::continuous_law`].
+    pub fn sampled_law(config: &ControllerConfig) -> Result<Lti, String> {
+        let rate = config.sample_rate.ok_or("sampled_law: the description has no sample_rate")?;
+        let ts = 1.0 / rate;
+        if !config.pd.is_empty() {
+            return Ok(pd_backward_euler(&Self::continuous_law(config)?, ts));
+        }
+        let (inputs, outputs) = (2 * config.sensors.len(), 2 * config.actuators.len());
+        match &config.state_space {
+            Some(s) if s.domain == Domain::Discrete => Lti::from_config("state_space", s, inputs, outputs),
+            Some(_) => {
+                let lti = Self::continuous_law(config)?;
+                let (phi, gamma) = lti.zoh(ts);
+                Ok(Lti { a: phi, b: gamma, c: lti.c, d: lti.d })
+            }
             None => Err("no PD or state-space law (an LPV law is scheduled, not one LTI law)".into()),
         }
     }

@@ -35,13 +35,15 @@ fn run(colloc: bool, file: &str, with_loop: bool, omega_cut: f64, tau: f64, rate
     }
     out
 }
-/// As its bandwidth grows (low-pass 1e6 rad/s, derivative filter 10 us, sampling at 1 MHz and
-/// then 4 MHz), the chain rotor - controller - linearised bearing becomes the PD-equivalent
-/// bearing of configs/rig-pd.toml (2.43)-(2.45): the response to a 20 N pulse at the non-driven
-/// end converges to it, about linearly in the sample period (observed: 2.0 % then 1.0 % of the
-/// peak, non-collocated). With the rig's real bandwidth (3000 rad/s, 80 us, 8192 Hz) the
-/// response differs by a fifth of the peak after the first 20 ms: the equivalence is a
-/// low-frequency one. Checked non-collocated as on the rig, and collocated.
+/// As its bandwidth grows (low-pass 1e6 rad/s, derivative filter 10 us, sampling at 1 MHz, then
+/// all four times wider), the chain rotor - controller - linearised bearing becomes the
+/// PD-equivalent bearing of configs/rig-pd.toml (2.43)-(2.45): the response to a 20 N pulse at
+/// the non-driven end comes within 1.5 % of the peak and does not move away as the bandwidth
+/// grows further. Observed: collocated 0.09 % then 0.03 %; non-collocated 0.85 % then 0.84 %, a
+/// floor that is not the sampling (the sampled derivative is exact on ramps, docs/CONTROLLER.md)
+/// but the equivalent model's own approximation of the non-collocated loop. With the rig's real
+/// bandwidth (3000 rad/s, 80 us, 8192 Hz) the response differs by a tenth of the peak: the
+/// equivalence is a low-frequency one.
 #[test]
 fn the_loop_becomes_the_pd_equivalent_bearing_as_its_bandwidth_grows() {
     for collocated in [false, true] {
@@ -49,10 +51,10 @@ fn the_loop_becomes_the_pd_equivalent_bearing_as_its_bandwidth_grows() {
         let peak = equivalent.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         let gap = |a: &[f64]| a.iter().zip(&equivalent).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / peak;
         let wide = gap(&run(collocated, "rig.toml", true, 1e6, 1e-5, 1e6, 1e-6));
-        let wider = gap(&run(collocated, "rig.toml", true, 1e6, 1e-5, 4e6, 2.5e-7));
+        let wider = gap(&run(collocated, "rig.toml", true, 4e6, 2.5e-6, 4e6, 2.5e-7));
         let real = gap(&run(collocated, "rig.toml", true, 3000.0, 8e-5, 8192.0, 1e-4));
         println!("collocated {collocated}: gap to the PD-equivalent model {real:.4} (rig), {wide:.4} (1 MHz), {wider:.4} (4 MHz)");
-        assert!(wider < 0.6 * wide && wider < 0.015, "collocated {collocated}: {wide} then {wider}");
+        assert!(wide < 0.015 && wider < 0.015 && wider <= wide, "collocated {collocated}: {wide} then {wider}");
         assert!(real > 5.0 * wider, "the rig's bandwidth matters: {real}");
     }
 }

@@ -48,14 +48,13 @@ fn inputs(n: usize) -> Vec<[f64; 2]> {
 }
 
 /// The sampled PD equals its difference equation written out by hand: per axis, the filter
-/// `tau x' = r - x` under zero-order hold gives `x+ = e^{-Ts/tau} x + (1 - e^{-Ts/tau}) r`, and
-/// `i = k_d (x - r) / tau - k_p r`. The library's exponential is a Pade approximant, hence 1e-12.
+/// `tau x' = r - x` by backward Euler, `x_k = (tau x_{k-1} + Ts r_k) / (tau + Ts)`, and
+/// `i_k = -k_p r_k - k_d (r_k - x_k) / tau`. 1e-12 of the largest current: rounding only.
 #[test]
 fn sampled_pd_is_its_difference_equation() {
     let mut c = controller(PD);
     let ts = 1.0 / 8192.0;
     let (k_p, k_d, tau, angle): (f64, f64, f64, f64) = (6000.0, 6.0, 8e-5, 0.3);
-    let phi = (-ts / tau).exp();
     let u = inputs(2000);
     c.set_input(&[u[0]]);
     c.initialize(0.0, true);
@@ -65,8 +64,8 @@ fn sampled_pd_is_its_difference_equation() {
     let r = axes(u[0]);
     let mut expected: Vec<[f64; 2]> = vec![[0.0; 2]];
     for a in 0..2 {
-        expected[0][a] = k_d * (x[a] - r[a]) / tau - k_p * r[a];
-        x[a] = phi * x[a] + (1.0 - phi) * r[a];
+        x[a] = (tau * x[a] + ts * r[a]) / (tau + ts);
+        expected[0][a] = -k_p * r[a] - k_d * (r[a] - x[a]) / tau;
     }
     let mut got = vec![[c.output()[0], c.output()[1]]];
     for (k, d) in u.iter().enumerate().skip(1) {
@@ -76,8 +75,8 @@ fn sampled_pd_is_its_difference_equation() {
         let r = axes(*d);
         let mut y = [0.0; 2];
         for a in 0..2 {
-            y[a] = k_d * (x[a] - r[a]) / tau - k_p * r[a];
-            x[a] = phi * x[a] + (1.0 - phi) * r[a];
+            x[a] = (tau * x[a] + ts * r[a]) / (tau + ts);
+            y[a] = -k_p * r[a] - k_d * (r[a] - x[a]) / tau;
         }
         expected.push(y);
     }
@@ -347,4 +346,46 @@ fn rig_pd_closed_loop_is_stable() {
     let peak = history.iter().fold(0.0f64, |m, x| m.max(x.0.abs()));
     let last = history.last().unwrap().0.abs();
     assert!(last < 1e-3 * peak, "residual {last:e} of peak {peak:e}");
+}
+
+/// What `design pd` promises (2.15)-(2.16): the sampled PD, as the FMU runs it at 8192 Hz, acts
+/// on a slow sinusoid as the stiffness `k_p` and damping `k_d` per ampere. Fitted by least squares
+/// on `i = -(k_p' r + k_d' r')` over whole periods of a 5 Hz sine. The derivative's lag, the
+/// filter's `tau` and backward Euler's half sample, adds `k_d w^2 (tau + Ts/2) = 0.83 A/m` to the
+/// in-phase part (`(1 - z^-1) / (Ts + tau (1 - z^-1))` expanded at `z = e^{jwTs}`), so
+/// `k_p' = k_p + k_d w^2 (tau + Ts/2)` to 1e-6 relative; `k_d' = k_d` to 1e-4 (the next terms are
+/// of order `(w Ts)^2` and `(w tau)^2`, 1e-6 to 1e-5).
+#[test]
+fn sampled_pd_has_the_designed_stiffness_and_damping() {
+    let mut c = controller(PD);
+    let ts = 1.0 / 8192.0;
+    let (k_p, k_d, angle) = (6000.0, 6.0, 0.3f64);
+    let (w, amp) = (2.0 * std::f64::consts::PI * 5.0, 1e-5);
+    // Sensor displacement along the first bearing axis only: r = amp sin(w t) on axis 0.
+    let at = |t: f64| [angle.cos() * amp * (w * t).sin(), angle.sin() * amp * (w * t).sin()];
+    c.set_input(&[at(0.0)]);
+    c.initialize(0.0, true);
+    let samples = 8192; // five periods
+    let (mut sxx, mut sxv, mut svv, mut sxi, mut svi) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for k in 1..=samples {
+        let t = k as f64 * ts;
+        c.set_input(&[at(t)]);
+        c.step((k - 1) as f64 * ts, ts, 0.0, true);
+        if k > 1638 {
+            // after the filter's start-up (tau = 80 us; a whole number of periods follows)
+            let (r, v, i) = (amp * (w * t).sin(), amp * w * (w * t).cos(), c.output()[0]);
+            sxx += r * r;
+            sxv += r * v;
+            svv += v * v;
+            sxi += r * i;
+            svi += v * i;
+        }
+    }
+    let det = sxx * svv - sxv * sxv;
+    let fitted_kp = -(sxi * svv - svi * sxv) / det;
+    let fitted_kd = -(svi * sxx - sxi * sxv) / det;
+    let lagged_kp = k_p + k_d * w * w * (8e-5 + ts / 2.0);
+    println!("fitted k_p {fitted_kp:.4} (designed {k_p}, with the derivative's lag {lagged_kp:.4}), k_d {fitted_kd:.6} (designed {k_d})");
+    assert!((fitted_kp / lagged_kp - 1.0).abs() < 1e-6);
+    assert!((fitted_kd / k_d - 1.0).abs() < 1e-4);
 }

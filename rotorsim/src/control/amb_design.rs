@@ -265,11 +265,18 @@ pub fn check_loop(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: 
 /// the controller's `D` acts on the present sample, as `rotorsim::controller` does). Stable
 /// when below 1.
 pub fn sampled_spectral_radius(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: f64, controller: &StateSpace, sample_rate: f64) -> Result<f64, String> {
+    sampled_spectral_radius_of(model, spec, modes, speed, &c2d_zoh(controller, 1.0 / sample_rate)?, sample_rate)
+}
+
+/// [`sampled_spectral_radius`] with the controller given already sampled (`Phi, Gamma, C, D` at
+/// `sample_rate`), e.g. `Controller::sampled_law` of a PD, whose derivative is not a zero-order
+/// hold of its continuous law.
+pub fn sampled_spectral_radius_of(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: f64, sampled_controller: &StateSpace, sample_rate: f64) -> Result<f64, String> {
     let ts = 1.0 / sample_rate;
     let rotor = ReducedRotor::new(model, Reduction::Modes(modes))?;
     let mut plant = amb_plant(&rotor, model, spec, speed)?;
     plant.sys = c2d_zoh(&plant.sys, ts)?;
-    let cl = balance_states(&closed_loop(&plant, &c2d_zoh(controller, ts)?)?);
+    let cl = balance_states(&closed_loop(&plant, sampled_controller)?);
     Ok(cl.poles()?.iter().map(|p| p.norm()).fold(0.0, f64::max))
 }
 
