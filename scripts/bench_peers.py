@@ -50,7 +50,7 @@ rs = ross_eigen.import_ross()
 import tomllib
 with open(cfg_path, "rb") as fh:
     cfg = tomllib.load(fh)
-rotor = ross_eigen.build_rotor(rs, cfg)
+rotor, _theory = ross_eigen.build_rotor(rs, cfg)
 t = np.arange(steps + 1) * h
 F = np.zeros((len(t), rotor.ndof))
 n = rotor.number_dof
@@ -68,7 +68,7 @@ y = np.asarray(res.yout)
 x, yv = y[:, n * (nde_node - 1) + 0], y[:, n * (nde_node - 1) + 1]
 tail = slice(len(t) - len(t) // 5, len(t))
 r = np.hypot(x[tail], yv[tail])
-print(json.dumps({"seconds": best, "warmup_seconds": warm, "ndof": int(rotor.ndof),
+print("BENCH_JSON " + json.dumps({"seconds": best, "warmup_seconds": warm, "ndof": int(rotor.ndof),
                   "radius_mean": float(r.mean()), "radius_max": float(r.max())}))
 '''
 
@@ -142,7 +142,10 @@ def main(argv=None):
                               capture_output=True, text=True, env=env)
         if proc.returncode != 0:
             raise SystemExit(f"ROSS failed:\n{proc.stderr[-3000:]}")
-        ross = json.loads(proc.stdout.strip().splitlines()[-1])
+        lines = [l for l in proc.stdout.splitlines() if l.startswith("BENCH_JSON ")]
+        if not lines:
+            raise SystemExit(f"ROSS printed no result:\n{proc.stdout[-2000:]}\n{proc.stderr[-2000:]}")
+        ross = json.loads(lines[-1][len("BENCH_JSON "):])
     print(f"rig on collocated bearings, unbalance {EPS * 1e6:g} um on {DISK}, Omega = {args.omega:g} rad/s, "
           f"{args.duration:g} s = {steps} steps of 1/8192 s")
     print(f"  ours (rotor FMU, 20 modes, C ABI from Python): {ours_s:.3f} s ({ours_s / steps * 1e9:.0f} ns/step)")
