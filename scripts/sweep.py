@@ -16,8 +16,9 @@ a grid of speed x unbalance magnitude (all four disks at eps, in phase).
 writes sweep.csv (one row per point: its index, parameters, results and status) and
 sweep.png into --out, with a progress bar on stderr. Without --scheduler a local cluster of
 --workers single-threaded worker processes is started; with it, the points go to that scheduler
-(start one with `dask scheduler` and `dask worker ADDRESS --nthreads 1` on each machine; the
-workers need this repository at the same path, or the FMUs and this file on their path).
+(start one with `dask scheduler` and `dask worker ADDRESS --nthreads 1` on each machine; this
+file is sent to the workers, and they need fmpy and the FMUs at --fmu-dir, e.g. on a shared
+file system).
 
 A failing point does not stop the sweep: Dask retries it (--retries), and if it still fails its
 row says `failed: <the error>` and the exit status is 1. To see the retry at work,
@@ -42,7 +43,9 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-FMUS = ROOT / "target" / "fmu"
+# Where the point function finds the FMUs; set on each worker from the client's --fmu-dir (the
+# module itself may run from a worker's scratch space, far from this repository).
+FMU_DIR = ROOT / "target" / "fmu"
 # The controller's own sample period (8192 Hz) and the FMUs' default step: one sample per
 # communication step, so the master adds no more delay than one sample.
 STEP = 1.0 / 8192.0
@@ -66,7 +69,7 @@ def _fmu(name):
     from fmpy import extract, read_model_description
 
     if name not in _EXTRACTED:
-        path = FMUS / f"{name}.fmu"
+        path = Path(FMU_DIR) / f"{name}.fmu"
         if not path.exists():
             raise FileNotFoundError(f"{path} is missing: run scripts/build-fmus")
         unzip = extract(str(path), unzipdir=tempfile.mkdtemp(prefix=f"sweep-{name}-"))
@@ -239,6 +242,13 @@ def load_callable(spec):
         raise ValueError(f"{spec!r}: module {module_name!r} has no {attr!r}") from None
 
 
+def run_point(point_function, params, duration, fmu_dir):
+    """What a worker runs: the point function, with this module's FMU_DIR set first."""
+    global FMU_DIR
+    FMU_DIR = Path(fmu_dir)
+    return point_function(params, duration)
+
+
 def run_points_in_process(point_function, points, duration):
     """The same points one after the other in this process: the reference for the cluster run."""
     rows = []
@@ -250,7 +260,7 @@ def run_points_in_process(point_function, points, duration):
     return rows
 
 
-def run_sweep(point_function, points, duration, client, retries=2, progress=True):
+def run_sweep(point_function, points, duration, client, retries=2, progress=True, fmu_dir=None):
     """Submits every point to the Dask client (pure=False: a retried point runs again), gathers
     them as they complete; returns the rows in index order, failures included."""
     from distributed import as_completed
@@ -258,7 +268,8 @@ def run_sweep(point_function, points, duration, client, retries=2, progress=True
 
     futures = {}
     for p in points:
-        f = client.submit(point_function, p, duration, retries=retries, pure=False, key=f"point-{p['index']}")
+        f = client.submit(run_point, point_function, p, duration, str(fmu_dir or FMU_DIR), retries=retries,
+                          pure=False, key=f"point-{p['index']}")
         futures[f] = p
     rows = []
     bar = tqdm(total=len(points), unit="point", disable=not progress, file=sys.stderr)
@@ -337,6 +348,7 @@ def main(argv=None):
     ap.add_argument("--point-function", default="sweep:unbalance_point")
     ap.add_argument("--points-function", help="MODULE:FUNCTION(args) -> list of parameter dicts")
     ap.add_argument("--out", default=str(ROOT / "target" / "sweep"))
+    ap.add_argument("--fmu-dir", default=str(FMU_DIR), help="the FMUs, as the workers see them")
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
     if args.duration <= 0 or not math.isfinite(args.duration):
@@ -359,7 +371,8 @@ def main(argv=None):
         client.upload_file(__file__)
     try:
         start = time.perf_counter()
-        rows = run_sweep(point_function, points, args.duration, client, args.retries, not args.no_progress)
+        rows = run_sweep(point_function, points, args.duration, client, args.retries, not args.no_progress,
+                         args.fmu_dir)
         wall = time.perf_counter() - start
     finally:
         client.close()
@@ -377,4 +390,9 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # Run as the module `sweep`, not `__main__`: the workers then unpickle every function of it
+    # by reference to the same module, whose FMU_DIR run_point sets.
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import sweep
+
+    sys.exit(sweep.main())
