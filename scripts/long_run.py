@@ -17,11 +17,13 @@ Cases (each checked against something the code does not compute itself):
    Omega| (12.77 um). The radius at every step after the transient (t > 3 s: the envelope decays
    as exp(-zeta w t), zeta w = 14 1/s) must equal r to RADIUS_BOUND, at the start of the steady
    window as at the end.
-2. the rig rotor on its PD-equivalent bearings (the same binary on configs/rig-pd.toml, 20
-   modes, exported here), Omega = 300 rad/s, eps = 10 um on disk4: the steady orbit radius at
-   the non-driven end, averaged over the first and the last 10 % of the run (after 20 s of
-   settling), must agree to STATIONARY_BOUND (no closed form for the rig: the check is that the
-   amplitude does not move, i.e. no secular growth or decay of the discrete-time solution).
+2. the rig rotor on its PD-equivalent bearings (the same binary on configs/rig-pd.toml, the full
+   60-DOF model: no modal reduction in that file, exported here), Omega = 300 rad/s, eps = 10 um
+   on disk4: every orbit radius at the non-driven end in the first 10 % of the run (after 20 s
+   of settling) and in the last 10 % must lie within STATIONARY_BOUND (relative) of each other
+   (no closed form for the rig: the check is that the amplitude does not move, i.e. no secular
+   growth or decay of the discrete-time solution). The spread max - min over both windows is
+   the figure; a mean over 10^6 samples would carry its own summation error (~1e-11).
 3. the rig PD controller (rig_pd.fmu) with a constant displacement u = 10 um on s5.rz: the two
    currents of amb_de settle to |i| = k_p |u| (the DC gain of k_p + k_d s / (1 + tau s) is k_p;
    the axis rotation keeps the length), and must stay there to DC_BOUND at every sample of the
@@ -188,10 +190,10 @@ def case_rig(steps, sample, tmp):
                                                  steps, sample, settle)
     first, last = first_w.mean, last_w.mean
     ripple = last_w.high - last_w.low
-    change = abs(last - first) / first
+    change = (max(first_w.high, last_w.high) - min(first_w.low, last_w.low)) / first_w.low
     return {"case": "rig rotor on PD-equivalent bearings, steady unbalance orbit at nde", "steps": steps,
             "wall_s": wall[0], "cpu_s": wall[1], "cpu_ns_per_step": wall[1] / steps * 1e9, "mean_radius_first_m": first,
-            "mean_radius_last_m": last, "rel_change": change, "radius_ripple_last_m": ripple,
+            "mean_radius_last_m": last, "rel_spread_both_windows": change, "radius_ripple_last_m": ripple,
             "peak_radius_m": peak, "bound": STATIONARY_BOUND, "rss_growth_kb": rss_growth(rss),
             "rss_kb": rss[-1][1], "ok": change <= STATIONARY_BOUND and rss_growth(rss) <= RSS_BOUND_KB}
 

@@ -1,8 +1,8 @@
 """scripts/long_run.py reduced to 1e6 steps (122 s simulated at 1/8192 s) per case, for CI; the
 1e7-step figures are in docs/ROBUSTNESS.md. Cases and bounds (justified in the script):
 the disk rotor's steady unbalance orbit equals the closed-form radius to 1e-12 at every step
-after settling, the rig rotor's steady orbit at the non-driven end does not change between the
-first and the last tenth of the run (1e-12), the PD controller's DC current equals k_p u
+after settling, every radius of the rig rotor's steady orbit at the non-driven end in the first
+and the last tenth of the run lies within 1e-12 of the others, the PD controller's DC current equals k_p u
 (1e-12), and no case grows the resident set by more than 512 kB after warm-up.
 """
 
@@ -25,6 +25,6 @@ def test_long_run_no_drift_no_growth(tmp_path):
         assert r["rss_growth_kb"] <= 512, r
     disk, rig, controller = results
     assert max(disk["max_rel_error_first"], disk["max_rel_error_last"]) <= 1e-12
-    assert rig["rel_change"] <= 1e-12 and rig["mean_radius_last_m"] > 1e-6
+    assert rig["rel_spread_both_windows"] <= 1e-12 and rig["mean_radius_last_m"] > 1e-6
     assert controller["max_rel_error"] <= 1e-12
     assert proc.returncode == 0, proc.stdout + proc.stderr
