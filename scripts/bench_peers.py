@@ -14,7 +14,9 @@ rest, sampled at h = 1/8192 s: ours gets eps and Omega as inputs (the rotating f
 integrated exactly over each step), ROSS the force m eps Omega^2 (cos Omega t, sin Omega t) at
 node 14's x and y DOFs (our r_z and r_y, scripts/ross_eigen.py) at every sample.
 
-Timed: ours, the fmi2DoStep + fmi2GetReal loop (instantiation excluded; best of --repeat);
+Timed: ours, the fmi2DoStep + fmi2GetReal loop from Python (instantiation excluded), and the
+same FMU alone in a one-component SSP run by `rotorfmu simulate` (the Rust master; its own
+wall clock, recording nde to CSV; best of --repeat each);
 ROSS, run_time_response alone (model build and a warm-up run excluded; best of --repeat).
 Printed also: the steady orbit radius at the non-driven end (node 15) over the last fifth of
 the run in both, as a check that the two computed the same thing.
@@ -120,6 +122,39 @@ def ours(fmu, omega, steps, repeat):
     return best, sum(radii) / len(radii), max(radii)
 
 
+def ours_rust_runner(fmu, omega, steps, repeat, tmp):
+    """The same FMU alone in a one-component SSP, run by `rotorfmu simulate` (the Rust master):
+    best of repeat, the runner's own wall clock (its --timing line; CSV rows of nde included)."""
+    import re
+
+    system = Path(tmp) / "rotor_alone.toml"
+    system.write_text(f'''name = "rotor_alone"
+description = "the collocated rig rotor alone, for bench_peers.py"
+connections = []
+[experiment]
+start = 0.0
+stop = {steps * H!r}
+step = {H!r}
+[[components]]
+name = "rotor"
+fmu = "{fmu.name}"
+''')
+    ssp = Path(tmp) / "rotor_alone.ssp"
+    subprocess.run([str(ROTORFMU), "system", str(system), "-o", str(ssp)], check=True, capture_output=True)
+    best = math.inf
+    for _ in range(repeat):
+        out = subprocess.run([str(ROTORFMU), "simulate", str(ssp), "--record", "rotor.nde.rz,rotor.nde.ry",
+                              "--set", f"rotor.Omega={omega!r}", "--set", f"rotor.{DISK}.eps={EPS!r}",
+                              "--out", str(Path(tmp) / "rotor_alone.csv"), "--timing"],
+                             check=True, capture_output=True, text=True)
+        out = out.stdout + out.stderr
+        m = re.search(r"in ([0-9.]+) s wall clock", out)
+        if not m:
+            raise SystemExit(f"rotorfmu simulate printed no timing:\n{out}")
+        best = min(best, float(m.group(1)))
+    return best
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--duration", type=float, default=0.5)
@@ -136,6 +171,7 @@ def main(argv=None):
         subprocess.run([str(ROTORFMU), "export", str(reduced), "-o", str(fmu), "--binary", str(ROTOR_SO)],
                        check=True, capture_output=True)
         ours_s, ours_mean, ours_max = ours(fmu, args.omega, steps, args.repeat)
+        runner_s = ours_rust_runner(fmu, args.omega, steps, args.repeat, tmp)
         env = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "PATH": "/usr/bin:/bin"}
         proc = subprocess.run([str(ROSS_PYTHON), "-c", ROSS_SNIPPET, str(ROOT), str(full), str(args.omega), str(steps),
                                repr(H), repr(EPS), repr(disk_mass()), str(DISK_NODE), str(NDE_NODE), str(args.repeat)],
@@ -151,7 +187,9 @@ def main(argv=None):
     print(f"  ours (rotor FMU, 20 modes, C ABI from Python): {ours_s:.3f} s ({ours_s / steps * 1e9:.0f} ns/step)")
     print(f"  ROSS 3.1.0 run_time_response ({ross['ndof']} DOFs): {ross['seconds']:.3f} s "
           f"(warm-up of 200 samples {ross['warmup_seconds']:.2f} s)")
-    print(f"  ratio ROSS / ours: {ross['seconds'] / ours_s:.1f}")
+    print(f"  ours, the same FMU run by rotorfmu simulate (Rust master, CSV rows included): {runner_s:.3f} s "
+          f"({runner_s / steps * 1e9:.0f} ns/step)")
+    print(f"  ratio ROSS / ours: {ross['seconds'] / ours_s:.1f} (Python loop), {ross['seconds'] / runner_s:.1f} (Rust runner)")
     print(f"  steady orbit radius at nde, last fifth: ours mean {ours_mean * 1e6:.4f} um max {ours_max * 1e6:.4f} um; "
           f"ROSS mean {ross['radius_mean'] * 1e6:.4f} um max {ross['radius_max'] * 1e6:.4f} um "
           f"(relative difference of the means {abs(ours_mean - ross['radius_mean']) / ross['radius_mean']:.2e})")

@@ -308,7 +308,7 @@ def plot(rows, path):
     ok = [r for r in rows if r["status"] == "ok"]
     if not ok:
         return
-    # The rotor's unbalance: the vector sum of the four disks' m eps (magnitudes here in um).
+    # A scalar measure of the point's unbalance for the colour: the sum of the four disks' eps [um].
     total = [sum(r.get(f"{d}.eps", 0.0) for d in DISKS) * 1e6 for r in ok]
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for ax, key, label in [(axes[0], "peak_nde", "non-driven end"), (axes[1], "peak_s11", "sensor s11")]:
