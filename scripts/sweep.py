@@ -32,11 +32,13 @@ likewise replaces the generator of the parameter dicts (`g(args) -> list of dict
 """
 
 import argparse
+import atexit
 import csv
 import importlib
 import importlib.util
 import math
 import os
+import shutil
 import sys
 import tempfile
 import time
@@ -73,6 +75,7 @@ def _fmu(name):
         if not path.exists():
             raise FileNotFoundError(f"{path} is missing: run scripts/build-fmus")
         unzip = extract(str(path), unzipdir=tempfile.mkdtemp(prefix=f"sweep-{name}-"))
+        atexit.register(shutil.rmtree, unzip, True)  # when the worker process ends
         _EXTRACTED[name] = (read_model_description(str(path)), unzip)
     return _EXTRACTED[name]
 
