@@ -303,14 +303,16 @@ def write_csv(rows, path):
 
 
 def plot(rows, path):
+    """The unbalance study's plot; returns False (no plot) for results without its columns (a
+    plug-in point function brings its own plotting)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     ok = [r for r in rows if r["status"] == "ok"]
-    if not ok:
-        return
+    if not ok or not all(k in ok[0] for k in ("Omega", "peak_nde", "peak_s11")):
+        return False
     # A scalar measure of the point's unbalance for the colour: the sum of the four disks' eps [um].
     total = [sum(r.get(f"{d}.eps", 0.0) for d in DISKS) * 1e6 for r in ok]
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -323,6 +325,7 @@ def plot(rows, path):
     fig.suptitle(f"Unbalance sweep, rig PD closed loop: {len(ok)} points", fontsize=11)
     fig.savefig(path, dpi=110)
     plt.close(fig)
+    return True
 
 
 def make_client(scheduler, workers):
@@ -372,6 +375,10 @@ def main(argv=None):
     client, cluster = make_client(args.scheduler, args.workers)
     if cluster is None:
         client.upload_file(__file__)
+    # A plug-in given as a file: sent to the workers too (they import it by its name).
+    for spec in (args.point_function, args.points_function or ""):
+        if spec.rpartition(":")[0].endswith(".py"):
+            client.upload_file(spec.rpartition(":")[0])
     try:
         start = time.perf_counter()
         rows = run_sweep(point_function, points, args.duration, client, args.retries, not args.no_progress,
@@ -382,11 +389,11 @@ def main(argv=None):
         if cluster is not None:
             cluster.close()
     write_csv(rows, out / "sweep.csv")
-    plot(rows, out / "sweep.png")
+    plotted = plot(rows, out / "sweep.png")
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{len(rows)} points of {args.duration} s simulated in {wall:.1f} s wall clock "
           f"({len(rows) * args.duration / wall:.2f} simulated s per s); {len(failed)} failed; "
-          f"wrote {out / 'sweep.csv'} and {out / 'sweep.png'}")
+          f"wrote {out / 'sweep.csv'}" + (f" and {out / 'sweep.png'}" if plotted else " (no plot: not the unbalance study's results)"))
     for r in failed:
         print(f"  point {r['index']}: {r['status']}")
     return 1 if failed else 0

@@ -120,3 +120,21 @@ def test_the_unbalance_response_is_linear_and_vanishes_without_unbalance():
         assert double[column] / single[column] == pytest.approx(2.0, rel=1e-2), column
     balanced = sweep.unbalance_point({"index": None, "Omega": 350.0}, DURATION)
     assert all(v == 0.0 for v in balanced.values()), balanced
+
+
+def test_a_point_function_plug_in_given_as_a_file(tmp_path):
+    """The plug-in path a recovery map (thesis Fig. 5.11) would take: a point function in its own
+    file, sent to the workers by the sweep; its results land in the CSV as returned."""
+    plugin = tmp_path / "double_speed.py"
+    plugin.write_text("def point(params, duration):\n"
+                      "    return {'twice_omega': 2.0 * params['Omega'], 'duration': duration}\n")
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "sweep.py"), "--points", "20", "--duration", "0.01", "--workers", "2",
+         "--point-function", f"{plugin}:point", "--out", str(tmp_path), "--no-progress"],
+        capture_output=True, text=True, timeout=300, cwd=tmp_path,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    rows = read_rows(tmp_path / "sweep.csv")
+    assert len(rows) == 20 and all(r["status"] == "ok" for r in rows)
+    # Exact: a doubling is exact in binary floating point.
+    assert all(r["twice_omega"] == 2.0 * r["Omega"] and r["duration"] == 0.01 for r in rows)
