@@ -23,7 +23,9 @@ file system).
 A failing point does not stop the sweep: Dask retries it (--retries), and if it still fails its
 row says `failed: <the error>` and the exit status is 1. To see the retry at work,
 ROTORFMU_SWEEP_FAIL_ONCE=MARKER_FILE:INDEX makes the point INDEX raise once (the first attempt
-creates MARKER_FILE; the retry finds it and runs normally).
+creates MARKER_FILE; the retry finds it and runs normally); MARKER_FILE:INDEX:exit kills the
+worker process instead (as a crash in an FMU would): the nanny restarts it and the scheduler
+reruns the point (and any other the worker held) on a live worker.
 
 The point function is a plug-in (--point-function): any importable `f(params, duration) -> dict
 of floats`, e.g. a recovery-map point (thesis Fig. 5.11) that drops the rotor on its auxiliary
@@ -96,6 +98,9 @@ def _maybe_fail_once(index):
     spec = os.environ.get(FAIL_ONCE_ENV)
     if not spec or index is None:
         return
+    how = "raise"
+    if spec.endswith(":exit"):
+        spec, how = spec[: -len(":exit")], "exit"
     marker, _, which = spec.rpartition(":")
     if int(which) != index:
         return
@@ -104,6 +109,10 @@ def _maybe_fail_once(index):
     except FileExistsError:
         return  # already failed once: run normally
     os.close(fd)
+    if how == "exit":
+        # The worker process dies as on a crash inside an FMU: the nanny restarts it and the
+        # scheduler reruns its tasks elsewhere.
+        os._exit(70)
     raise RuntimeError(f"injected failure of point {index} ({FAIL_ONCE_ENV}={spec})")
 
 

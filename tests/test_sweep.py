@@ -138,3 +138,26 @@ def test_a_point_function_plug_in_given_as_a_file(tmp_path):
     assert len(rows) == 20 and all(r["status"] == "ok" for r in rows)
     # Exact: a doubling is exact in binary floating point.
     assert all(r["twice_omega"] == 2.0 * r["Omega"] and r["duration"] == 0.01 for r in rows)
+
+
+def test_a_worker_that_dies_loses_no_point(tmp_path):
+    """A worker process killed in the middle of a point (as a segfault in an FMU would kill it):
+    the point and every other are still computed, with the same results as in-process."""
+    marker = tmp_path / "died-once"
+    env = dict(os.environ, ROTORFMU_SWEEP_FAIL_ONCE=f"{marker}:3:exit")
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "sweep.py"), "--points", "12", "--duration", str(DURATION),
+         "--seed", str(SEED), "--workers", "2", "--out", str(tmp_path), "--no-progress"],
+        capture_output=True, text=True, env=env, timeout=300,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert marker.exists()  # the first attempt did run, and died
+    rows = read_rows(tmp_path / "sweep.csv")
+
+    class Args:
+        points, seed, omega_min, omega_max, eps_max = 12, SEED, 50.0, 600.0, 20e-6
+
+    reference = sweep.run_points_in_process(sweep.unbalance_point, sweep.monte_carlo_points(Args), DURATION)
+    assert [r["status"] for r in rows] == ["ok"] * 12
+    for got, want in zip(rows, reference):
+        assert all(got[c] == want[c] for c in sweep.RESULT_COLUMNS), got["index"]
