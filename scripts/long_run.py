@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Very long runs through the C ABI: a rotor FMU and the rig PD controller FMU stepped --steps
-times each (default 1e7, 1221 s of simulated time at h = 1/8192 s), checking that nothing drifts
-and that the process does not grow.
+times each (default 1e7, 1221 s of simulated time at h = 1/8192 s), and the shipped rig in
+closed loop under the Rust runner, checking that nothing drifts and that the process does not
+grow.
 
     .venv/bin/python scripts/long_run.py [--steps 10000000] [--json target/long_run.json]
 
@@ -28,6 +29,12 @@ Cases (each checked against something the code does not compute itself):
    currents of amb_de settle to |i| = k_p |u| (the DC gain of k_p + k_d s / (1 + tau s) is k_p;
    the axis rotation keeps the length), and must stay there to DC_BOUND at every sample of the
    run.
+
+4. the shipped rig in closed loop (target/ssp/rig_pd.ssp: rig_rotor.fmu, two amb.fmu and
+   rig_pd.fmu) run by `rotorfmu simulate` (the Rust master) for --steps steps of its 0.1 ms,
+   Omega = 300 rad/s, eps = 10 um on disk4, the nde orbit streamed through a pipe: its extreme
+   radii in the first and the last tenth (after 20 s) must agree to LOOP_BOUND; the runner's
+   own RSS is sampled from /proc.
 
 Memory: the resident set size (VmRSS, /proc/self/status) is sampled every --sample steps; after
 the first 10 % of the run (allocator warm-up) it must not grow by more than RSS_BOUND_KB.
@@ -56,6 +63,14 @@ EPS = 10e-6
 RADIUS_BOUND = 1e-12
 STATIONARY_BOUND = 1e-12
 DC_BOUND = 1e-12
+# The closed loop's steady orbit, sampled: its extreme radii in the first and last tenth. Here
+# the communication points are the runner's t_k = k * 100000 ns / 1e9 in doubles (0.1 ms is not
+# a binary fraction), so each step size h_k = t_(k+1) - t_k jitters by one ulp of t: 1.1e-13 s
+# near t = 1000 s, 1.1e-9 of h. Observed change of the extremes: 8e-11 over 1e6 steps (t = 100
+# s, ulp / h = 1.4e-10) and 1.4e-9 over 1e7 (t = 1000 s, ulp / h = 1.1e-9): it follows ulp(t),
+# as that jitter would. The bound allows ten times the jitter at the end of a 1e7-step run.
+# (The stand-alone cases step h = 1/8192 s, an exact binary fraction: k * h is exact.)
+LOOP_BOUND = 1e-8
 RSS_BOUND_KB = 512  # a leak of one byte per step would be 10 MB over 1e7 steps
 
 
@@ -109,17 +124,20 @@ class Window:
 
     def __init__(self, reference=None):
         self.n, self.total, self.low, self.high, self.reference, self.worst = 0, 0.0, math.inf, 0.0, reference, 0.0
+        self.carry = 0.0  # Neumaier's compensation: the mean of 1e6 samples to ~1e-16
 
     def add(self, r):
         self.n += 1
-        self.total += r
+        t = self.total + r
+        self.carry += (self.total - t) + r if abs(self.total) >= abs(r) else (r - t) + self.total
+        self.total = t
         self.low, self.high = min(self.low, r), max(self.high, r)
         if self.reference is not None:
             self.worst = max(self.worst, abs(r - self.reference) / self.reference)
 
     @property
     def mean(self):
-        return self.total / self.n
+        return (self.total + self.carry) / self.n
 
 
 def run_rotor(fmu, inputs, output_names, steps, sample, settle_steps, reference=None):
@@ -231,11 +249,60 @@ def case_controller(steps, sample):
             "ok": worst <= DC_BOUND and rss_growth(rss) <= RSS_BOUND_KB}
 
 
+def case_rig_loop(steps, sample):
+    """The shipped rig in closed loop (target/ssp/rig_pd.ssp: rig_rotor.fmu, two amb.fmu,
+    rig_pd.fmu) run by `rotorfmu simulate` for `steps` steps of its 0.1 ms, Omega = 300 rad/s,
+    eps = 10 um on disk4, the nde orbit streamed through a pipe (no file) and the runner's RSS
+    sampled from /proc while it runs."""
+    ssp = ROOT / "target" / "ssp" / "rig_pd.ssp"
+    step = 1e-4  # the SSP's step (configs/systems/rig_pd.toml)
+    cmd = [str(ROOT / "target" / "release" / "rotorfmu"), "simulate", str(ssp), "--stop", repr(steps * step),
+           "--record", "rotor.nde.rz,rotor.nde.ry", "--set", f"rotor.Omega={OMEGA!r}",
+           "--set", f"rotor.disk4.eps={EPS!r}", "--out", "/dev/stdout"]
+    settle = min(int(20.0 / step), steps // 2)
+    first_end = settle + (steps - settle) // 10
+    last_start = steps - (steps - settle) // 10
+    first, last = Window(), Window()
+    rss = []
+    start = time.perf_counter()
+    with subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1 << 20) as proc:
+        status = Path(f"/proc/{proc.pid}/status")
+        header = proc.stdout.readline()
+        assert header.strip() == "time,rotor.nde.rz,rotor.nde.ry", header
+        k = -1  # row 0 is the state after initialisation, row k after step k
+        for k, line in enumerate(proc.stdout):
+            _, rz, ry = line.split(",")
+            r = math.hypot(float(rz), float(ry))
+            if settle <= k < first_end:
+                first.add(r)
+            elif k >= last_start:
+                last.add(r)
+            if k % sample == 0:
+                for entry in status.read_text().splitlines():
+                    if entry.startswith("VmRSS:"):
+                        rss.append((k, int(entry.split()[1])))
+        err = proc.stderr.read()
+    wall = time.perf_counter() - start
+    if proc.returncode != 0 or k != steps:
+        raise RuntimeError(f"rotorfmu simulate: status {proc.returncode}, {k + 1} rows of {steps + 1}: {err[-2000:]}")
+    # The orbit is not a circle here (the nonlinear bearings on their +-45 deg axes: the radius
+    # ripples by 7e-4 within a revolution), so the figure is its extremes, which dense
+    # incommensurate sampling (1e5 and more samples per window) pins far below the bound.
+    change = max(abs(last.low - first.low) / first.low, abs(last.high - first.high) / first.high)
+    return {"case": "shipped rig PD closed loop (rotorfmu simulate rig_pd.ssp), steady nde orbit",
+            "steps": steps, "wall_s": wall, "mean_radius_first_m": first.mean, "mean_radius_last_m": last.mean,
+            "rel_change_of_extremes": change,
+            "rel_change_of_mean": abs(last.mean - first.mean) / first.mean, "radius_range_first_m": [first.low, first.high],
+            "radius_range_last_m": [last.low, last.high], "bound": LOOP_BOUND,
+            "runner_rss_growth_kb": rss_growth(rss), "runner_rss_kb": rss[-1][1],
+            "ok": change <= LOOP_BOUND and rss_growth(rss) <= RSS_BOUND_KB}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=int, default=10_000_000)
     ap.add_argument("--sample", type=int, default=10_000, help="RSS sampling period [steps]")
-    ap.add_argument("--cases", default="disk,rig,controller")
+    ap.add_argument("--cases", default="disk,rig,controller,rig-loop")
     ap.add_argument("--json", help="write the results here")
     args = ap.parse_args(argv)
     if args.steps < 20 * 8192 and "disk" in args.cases:
@@ -245,7 +312,8 @@ def main(argv=None):
         for case in args.cases.split(","):
             result = {"disk": lambda: case_disk(args.steps, args.sample),
                       "rig": lambda: case_rig(args.steps, args.sample, tmp),
-                      "controller": lambda: case_controller(args.steps, args.sample)}[case]()
+                      "controller": lambda: case_controller(args.steps, args.sample),
+                      "rig-loop": lambda: case_rig_loop(args.steps, args.sample)}[case]()
             results.append(result)
             print(json.dumps(result), flush=True)
     if args.json:
