@@ -285,9 +285,9 @@ def case_rig_loop(steps, sample):
     wall = time.perf_counter() - start
     if proc.returncode != 0 or k != steps:
         raise RuntimeError(f"rotorfmu simulate: status {proc.returncode}, {k + 1} rows of {steps + 1}: {err[-2000:]}")
-    # The orbit is not a circle here (its radius ripples by 7e-4 within a revolution: nonlinear
-    # bearings, non-collocated sensors), so the figure is its extremes, which dense
-    # incommensurate sampling (1e5 and more samples per window) pins far below the bound.
+    # The orbit is not a circle here (its radius ripples by 7e-4 within a revolution), so the
+    # figure is its extremes, which dense incommensurate sampling (1e5 and more samples per
+    # window) pins far below the bound.
     change = max(abs(last.low - first.low) / first.low, abs(last.high - first.high) / first.high)
     return {"case": "shipped rig PD closed loop (rotorfmu simulate rig_pd.ssp), steady nde orbit",
             "steps": steps, "wall_s": wall, "mean_radius_first_m": first.mean, "mean_radius_last_m": last.mean,
