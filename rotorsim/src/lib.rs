@@ -9,6 +9,7 @@
 
 pub mod amb;
 pub mod contact;
+pub mod contact_modes;
 pub mod control;
 pub mod controller;
 pub mod filter;
