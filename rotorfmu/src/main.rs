@@ -12,6 +12,7 @@ use std::process::ExitCode;
 use fmi2_export::descfile::{DescriptionFile, RESOURCE_FILE};
 use fmi2_export::ffi::{DESCRIBE_DOCUMENTATION, DESCRIBE_MODEL_DESCRIPTION};
 
+mod contact_modes;
 mod design;
 mod design_lpv;
 mod figures;
@@ -133,11 +134,13 @@ const VALUE_OPTIONS: &[&str] = &[
     "--speeds", "--csv", "--modes", "--plot", "--speed", "--from", "--to", "--freqs", "--rotor", "--preset", "--order", "--sample-rate",
     "--check-modes", "--pd", "--report", "--wy-corner", "--wy-ratio", "--wa-corner", "--wa-ratio", "--effort", "--damping",
     "--check-damping", "--k-mb", "--d-mb", "--tau", "--pairs", "--k-i", "--k-s",
+    // contact-modes
+    "--omega", "--station", "--disk", "--eps", "--force", "--clearance", "--mu", "--beta", "--omega-c", "--omega-c-range", "--points",
 ];
 const FLAGS: &[&str] = &["--shapes"];
 
 fn usage() -> String {
-    format!("{USAGE}{}{}{}{}", design_lpv::USAGE, system::USAGE, simulate::USAGE, verify::USAGE)
+    format!("{USAGE}{}{}{}{}{}", design_lpv::USAGE, system::USAGE, simulate::USAGE, verify::USAGE, contact_modes::USAGE)
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -299,6 +302,7 @@ fn run() -> Result<(), String> {
         "campbell" => return rotor_commands::campbell(&args.file, &args.options),
         "modes" => return rotor_commands::modes(&args.file, &args.options),
         "frf" => return rotor_commands::frf(&args.file, &args.options),
+        "contact-modes" => return contact_modes::run(&args.file, &args.options),
         "design hinf" if args.options.contains_key("--rotor") => return design_hinf_rig(&args),
         "design hinf" => return design::hinf(&args.file, args.output.as_deref()),
         "design pd" => return design::pd(&args.options, args.output.as_deref()),

@@ -241,8 +241,10 @@ pub struct ContactModeAnalysis {
     pub omega: f64,
     pub params: ContactModeParameters,
     pub frame: RotatingFrame,
-    pub contact: usize,
-    pub disturbance: usize,
+    /// Row `P_c` picking the contact displacement from the coordinates (real).
+    pub contact: Vec<f64>,
+    /// Column `R_d` distributing the disturbance force onto the coordinates (real).
+    pub disturbance: Vec<f64>,
     /// `K~_w = (P_c K_w^{-1} R_d)^{-1}` [N/m].
     pub complex_stiffness: c64,
     /// `K_w^{-1} R_d K~_w`: the static displacement per unit contact displacement.
@@ -274,18 +276,26 @@ impl ContactModeAnalysis {
     /// Sets up the analysis in the rotating frame at `omega` [rad/s] (> 0: the friction
     /// direction of (4.14) assumes the surface moves forward).
     pub fn new(rotor: &ComplexRotor, omega: f64, contact: usize, disturbance: usize, params: ContactModeParameters) -> Result<Self, String> {
-        if !(omega.is_finite() && omega > 0.0) {
-            return Err(format!("omega = {omega}: must be > 0 [rad/s]"));
-        }
-        params.validate()?;
         let n = rotor.dof_count();
         if contact >= n || disturbance >= n {
             return Err(format!("DOF index out of range (contact {contact}, disturbance {disturbance}, {n} complex DOFs)"));
         }
-        let frame = RotatingFrame::new(rotor, omega);
-        let unit = |i: usize| (0..n).map(|r| c64::new(if r == i { 1.0 } else { 0.0 }, 0.0)).collect::<Vec<_>>();
-        let response = solve(&frame.stiffness, &unit(disturbance));
-        let receptance = response[contact];
+        let unit = |i: usize| (0..n).map(|r| if r == i { 1.0 } else { 0.0 }).collect::<Vec<f64>>();
+        Self::with_frame(RotatingFrame::new(rotor, omega), unit(contact), unit(disturbance), params)
+    }
+
+    /// The analysis in any coordinates (e.g. modal, [`ModalReduction`]): rotating-frame
+    /// matrices, the contact row `P_c` and the disturbance column `R_d`.
+    pub fn with_frame(frame: RotatingFrame, contact: Vec<f64>, disturbance: Vec<f64>, params: ContactModeParameters) -> Result<Self, String> {
+        let omega = frame.omega;
+        if !(omega.is_finite() && omega > 0.0) {
+            return Err(format!("omega = {omega}: must be > 0 [rad/s]"));
+        }
+        params.validate()?;
+        let n = frame.mass.nrows();
+        let rd: Vec<c64> = disturbance.iter().map(|&x| c64::new(x, 0.0)).collect();
+        let response = solve(&frame.stiffness, &rd);
+        let receptance: c64 = (0..n).map(|r| response[r] * contact[r]).sum();
         if !(receptance.norm() > 0.0 && receptance.norm().is_finite()) {
             return Err("the contact DOF does not respond statically to the disturbance (P_c K_w^-1 R_d = 0)".into());
         }
@@ -293,7 +303,7 @@ impl ContactModeAnalysis {
         let static_shape: Vec<c64> = response.iter().map(|&x| x * complex_stiffness).collect();
         // M is real (checked by ComplexRotor's isotropy of a real symmetric mass).
         let mass_real = Mat::<f64>::from_fn(n, n, |r, c| frame.mass[(r, c)].re);
-        let mut g = Mat::<f64>::from_fn(n, 1, |r, _| if r == contact { 1.0 } else { 0.0 });
+        let mut g = Mat::<f64>::from_fn(n, 1, |r, _| contact[r]);
         mass_real.partial_piv_lu().solve_in_place(g.as_mut());
         let impulse_shape: Vec<f64> = (0..n).map(|r| g[(r, 0)]).collect();
         // First-order form x = [w; w'], x' = A x: A = [[0, I], [-M^-1 K_w, -M^-1 B_w]].
@@ -329,8 +339,27 @@ impl ContactModeAnalysis {
         Self::new(&rotor, omega, dof_of(contact_station)?, dof_of(disturbance_station)?, params)
     }
 
+    /// As [`Self::for_model`], on the `modes` lowest modes of [`ModalReduction`] (`None`: the
+    /// full model).
+    pub fn for_model_reduced(model: &RotorModel, omega: f64, contact_station: &str, disturbance_station: &str, params: ContactModeParameters, modes: Option<usize>) -> Result<Self, String> {
+        let full = Self::for_model(model, omega, contact_station, disturbance_station, params)?;
+        let Some(modes) = modes else { return Ok(full) };
+        let rotor = ComplexRotor::new(model, omega)?;
+        let reduction = ModalReduction::new(&rotor, modes)?;
+        Self::with_frame(reduction.frame(&full.frame), reduction.row(&full.contact), reduction.row(&full.disturbance), params)
+    }
+
     pub fn dof_count(&self) -> usize {
         self.frame.mass.nrows()
+    }
+
+    /// `P_c x`: the contact displacement of the coordinates `x`.
+    pub fn at_contact(&self, x: &[c64]) -> c64 {
+        x.iter().zip(&self.contact).map(|(&a, &b)| a * b).sum()
+    }
+
+    fn at_contact_real(&self, x: &[f64]) -> f64 {
+        x.iter().zip(&self.contact).map(|(&a, &b)| a * b).sum()
     }
 
     /// `|s_c K~_w|`: the largest disturbance with a contact-free orbit inside the clearance.
@@ -355,7 +384,7 @@ impl ContactModeAnalysis {
         let n = self.dof_count();
         let f = &self.frame;
         let scale = -c64::new(1.0, self.params.mu) * (omega_c / (2.0 * PI));
-        let rc: Vec<c64> = (0..n).map(|r| c64::new(if r == self.contact { 1.0 } else { 0.0 }, 0.0)).collect();
+        let rc: Vec<c64> = self.contact.iter().map(|&x| c64::new(x, 0.0)).collect();
         let mut displacement = vec![c64::new(0.0, 0.0); n];
         let mut velocity = vec![c64::new(0.0, 0.0); n];
         for i in -(harmonics as i64)..=(harmonics as i64) {
@@ -373,7 +402,7 @@ impl ContactModeAnalysis {
     /// `r1` of the module doc (the real velocity at the impact per unit `alpha`, over `s_c`)
     /// and `r0` (from the static part).
     fn mean_velocity_terms(&self, sums: &PeriodicSums) -> (Vec<f64>, Vec<f64>) {
-        let s_contact = sums.displacement[self.contact];
+        let s_contact = self.at_contact(&sums.displacement);
         let jw = J * self.omega;
         let r0 = self.static_shape.iter().map(|&s| (jw * s).re).collect();
         let r1 = (0..self.dof_count()).map(|r| (sums.velocity[r] + jw * (sums.displacement[r] - self.static_shape[r] * s_contact)).re).collect();
@@ -395,8 +424,8 @@ impl ContactModeAnalysis {
         let beta = self.params.beta;
         let (r0, r1) = self.mean_velocity_terms(sums);
         let g = &self.impulse_shape;
-        let a = (1.0 - beta) * (self.quadratic_form(&r1, &r1) + 0.25 * self.quadratic_form(g, g)) - (1.0 + beta) * r1[self.contact];
-        let b = (1.0 - beta) * 2.0 * self.quadratic_form(&r0, &r1) - (1.0 + beta) * r0[self.contact];
+        let a = (1.0 - beta) * (self.quadratic_form(&r1, &r1) + 0.25 * self.quadratic_form(g, g)) - (1.0 + beta) * self.at_contact_real(&r1);
+        let b = (1.0 - beta) * 2.0 * self.quadratic_form(&r0, &r1) - (1.0 + beta) * self.at_contact_real(&r0);
         let c = (1.0 - beta) * self.quadratic_form(&r0, &r0);
         (a, b, c)
     }
@@ -445,7 +474,7 @@ impl ContactModeAnalysis {
 
     fn line_from(&self, omega_c: f64, sums: &PeriodicSums) -> ContactLine {
         let origin = self.complex_stiffness * self.params.clearance;
-        let direction = -origin * sums.displacement[self.contact];
+        let direction = -origin * self.at_contact(&sums.displacement);
         let slope = direction.im / direction.re;
         let intercept = -slope * origin.re + origin.im;
         // Foot of the perpendicular from the origin; the ray starts at alpha = 0.
@@ -485,7 +514,7 @@ impl ContactModeAnalysis {
         let n = self.dof_count();
         let p = mode.impulse;
         let s_c = self.params.clearance;
-        let s_contact = sums.displacement[self.contact];
+        let s_contact = self.at_contact(&sums.displacement);
         let friction = c64::new(1.0, self.params.mu);
         let w: Vec<c64> = (0..n).map(|r| self.static_shape[r] * (s_c - p * s_contact) + sums.displacement[r] * p).collect();
         // Mean of the jump plus half of it: w'(0+) = mean - (1 + j mu) p g / 2.
@@ -494,6 +523,52 @@ impl ContactModeAnalysis {
         let q = w.iter().map(|&x| x * rotation).collect();
         let q_dot = (0..n).map(|r| (w_dot[r] + J * self.omega * w[r]) * rotation).collect();
         ModeState { w, w_dot, q, q_dot }
+    }
+}
+
+/// Modal reduction onto the lowest undamped, non-rotating modes of one plane (`M`, the
+/// symmetric part of `Re K`), mass normalised: `x = Phi eta`, `Phi^T M Phi = I`. The reduced
+/// frame is `Phi^T X Phi` for each rotating-frame matrix; `P_c -> P_c Phi`, `R_d -> Phi^T R_d`.
+/// Why: an instantaneous impact on the consistent-mass FE model excites every element mode,
+/// and the impulse term `g^T M g = P_c M^-1 P_c^T` of (4.38) grows with the mesh (docs/CONTACT_MODES.md).
+pub struct ModalReduction {
+    /// `n x modes`, columns the mode shapes.
+    pub basis: Mat<f64>,
+    /// Undamped natural frequencies [rad/s] (signed square root of `omega^2`).
+    pub frequencies: Vec<f64>,
+}
+
+impl ModalReduction {
+    pub fn new(rotor: &ComplexRotor, modes: usize) -> Result<Self, String> {
+        let n = rotor.dof_count();
+        if modes == 0 || modes > n {
+            return Err(format!("modes = {modes}: must lie in 1..={n}"));
+        }
+        let m = Mat::<f64>::from_fn(n, n, |r, c| rotor.mass[(r, c)].re);
+        let k = Mat::<f64>::from_fn(n, n, |r, c| 0.5 * (rotor.stiffness[(r, c)].re + rotor.stiffness[(c, r)].re));
+        let llt = m.llt(faer::Side::Lower).map_err(|_| "the mass matrix is not positive definite".to_string())?;
+        let l_inv = llt.L().to_owned().partial_piv_lu().solve(&Mat::<f64>::identity(n, n));
+        let c = &l_inv * &k * l_inv.transpose();
+        let c = Mat::<f64>::from_fn(n, n, |r, col| 0.5 * (c[(r, col)] + c[(col, r)]));
+        let evd = c.self_adjoint_eigen(faer::Side::Lower).map_err(|e| format!("symmetric eigensolver failed: {e:?}"))?;
+        let values: Vec<f64> = evd.S().column_vector().iter().copied().collect();
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| values[a].abs().total_cmp(&values[b].abs()));
+        let shapes = l_inv.transpose() * evd.U();
+        let basis = Mat::<f64>::from_fn(n, modes, |r, col| shapes[(r, order[col])]);
+        let frequencies = order[..modes].iter().map(|&i| values[i].signum() * values[i].abs().sqrt()).collect();
+        Ok(ModalReduction { basis, frequencies })
+    }
+
+    pub fn frame(&self, full: &RotatingFrame) -> RotatingFrame {
+        let phi = Mat::<c64>::from_fn(self.basis.nrows(), self.basis.ncols(), |r, c| c64::new(self.basis[(r, c)], 0.0));
+        let project = |x: &Mat<c64>| phi.transpose() * x * &phi;
+        RotatingFrame { omega: full.omega, mass: project(&full.mass), damping: project(&full.damping), stiffness: project(&full.stiffness) }
+    }
+
+    /// `Phi^T v` (equivalently `v^T Phi` for a row).
+    pub fn row(&self, v: &[f64]) -> Vec<f64> {
+        (0..self.basis.ncols()).map(|c| (0..v.len()).map(|r| v[r] * self.basis[(r, c)]).sum()).collect()
     }
 }
 
