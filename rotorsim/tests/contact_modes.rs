@@ -230,19 +230,59 @@ fn errors_name_the_argument() {
     assert!(ContactModeAnalysis::for_model(&m, 180.0, "aux", "disk", params).err().unwrap().contains("beta = 1.5"));
 }
 
+/// The FE rig (thesis 4.5): PD bearings, contact at node 15 (station nde), unbalance on the
+/// non-driven-end disk (disk4). What converges in the number of retained modes per plane: the
+/// contact-free limit and the ray of (4.24) (F_dmin(omega_c)); the displacement sums fall like
+/// 1/omega_k^2 per mode. The energy function does not (docs/CONTACT_MODES.md).
 #[test]
-fn explore_rig() {
+fn rig_contact_free_limit_and_f_dmin_converge_in_the_number_of_modes() {
     let m = model("rig-pd.toml");
+    let params = ContactModeParameters { clearance: 0.825e-3, mu: 0.15, beta: 0.98 };
     for omega in [151.0, 226.0] {
-        let params = ContactModeParameters { clearance: 0.825e-3, mu: 0.15, beta: 0.98 };
-        for modes in [4, 6, 8, 10, 14, 20, 30] {
-            let a = ContactModeAnalysis::for_model_reduced(&m, omega, "nde", "disk4", params, Some(modes)).unwrap();
-            let roots = a.energy_roots(omega / 3.0, 100.0 * omega, 4000);
-            let sup: Vec<f64> = roots.iter().copied().filter(|&w| w > omega).collect();
-            let fd: Vec<f64> = sup.iter().map(|&w| a.line(w).f_dmin).collect();
-            let fmin = fd.iter().cloned().fold(f64::INFINITY, f64::min);
-            println!("Omega {omega} modes {modes}: limit {:.1} nroots {} first sup {:?} fdmin(first) {:?} min fdmin {fmin:.1}", a.contact_free_limit(), roots.len(), sup.first(), fd.first());
-            if modes == 10 { println!("   {:?}", roots.iter().map(|w| format!("{w:.0}:{:.0}", a.line(*w).f_dmin)).collect::<Vec<_>>()); }
+        let full = ContactModeAnalysis::for_model_reduced(&m, omega, "nde", "disk4", params, None).unwrap();
+        let mut previous = f64::INFINITY;
+        for modes in [4, 6, 10, 20] {
+            let reduced = ContactModeAnalysis::for_model_reduced(&m, omega, "nde", "disk4", params, Some(modes)).unwrap();
+            let error = relative(reduced.contact_free_limit(), full.contact_free_limit());
+            if modes == 20 {
+                // Converging (not monotonically: 0.25 / 0.07 / 0.09 / 0.02 % at 226 rad/s).
+                assert!(error < 2e-3 && error < 0.5 * previous, "Omega {omega}: {error} after {previous}");
+            }
+            if modes == 4 {
+                previous = error;
+            }
+            if modes >= 10 {
+                // 10 modes per plane (the FMU's 20 real modes): 0.65 % (151 rad/s); 20 modes:
+                // 0.12 %. Bound 1 %.
+                assert!(error < 1e-2, "Omega {omega}: {error}");
+                for ratio in [2.0, 3.0, 5.0] {
+                    let (a, b) = (reduced.line(ratio * omega).f_dmin, full.line(ratio * omega).f_dmin);
+                    // F_dmin(omega_c): within 1.5 % at 10 modes (measured <= 1.1 %).
+                    assert!(relative(a, b) < 0.015, "Omega {omega}, omega_c {}: {a} vs {b}", ratio * omega);
+                }
+            }
         }
+    }
+    // The full model's limits: 160.2 N (151 rad/s), 567.2 N (226 rad/s); the thesis gives no
+    // number, only that |s_c K_w| is far above F_dmin (61 N and 47 N) -- as here.
+    let limit = |omega| ContactModeAnalysis::for_model(&m, omega, "nde", "disk4", params).unwrap().contact_free_limit();
+    assert!((limit(151.0) - 160.2).abs() < 0.1 && (limit(226.0) - 567.2).abs() < 0.1);
+}
+
+/// With 4 modes per plane (rigid body + first two bending, the reduction whose first
+/// super-synchronous roots come closest to the thesis) Pi has super-synchronous roots, and their
+/// F_dmin is of the thesis's order: 71 N vs 61 N (151 rad/s), 38 N vs 47 N (226 rad/s).
+#[test]
+fn rig_four_mode_first_super_synchronous_root_and_f_dmin() {
+    let m = model("rig-pd.toml");
+    let params = ContactModeParameters { clearance: 0.825e-3, mu: 0.15, beta: 0.98 };
+    for (omega, thesis) in [(151.0, 61.0), (226.0, 47.0)] {
+        let a = ContactModeAnalysis::for_model_reduced(&m, omega, "nde", "disk4", params, Some(4)).unwrap();
+        let root = a.energy_roots(omega, 100.0 * omega, 4000)[0];
+        let f_dmin = a.line(root).f_dmin;
+        // "above approximately twice the rotation speed" (thesis 4.5.1): 2.2 and 1.8 Omega here.
+        assert!(root > 1.5 * omega && root < 2.5 * omega, "{omega}: {root}");
+        // Within 25 % of the thesis (its model reduction is not stated; see the doc).
+        assert!(relative(f_dmin, thesis) < 0.25, "{omega}: {f_dmin} vs {thesis}");
     }
 }
