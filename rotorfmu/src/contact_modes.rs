@@ -156,19 +156,15 @@ fn panels(analysis: &ContactModeAnalysis, grid: &[f64], frequencies: &[f64], for
     };
     let circle = |r: f64| (0..=200).map(|k| 2.0 * PI * k as f64 / 200.0).map(|t| (r * t.cos(), r * t.sin())).collect::<Vec<_>>();
     let mut series = Vec::new();
-    let mut reach = limit;
     for (i, &w) in frequencies.iter().filter(|&&w| w > omega).take(2).enumerate() {
         let line = analysis.line(w);
         let end = force.map(|f| analysis.modes(w, f).iter().map(|m| m.alpha).fold(0.0, f64::max)).unwrap_or(0.0).max(2.0 * limit / line.direction.norm());
         let points: Vec<(f64, f64)> = (0..=100).map(|k| line.at(end * k as f64 / 100.0)).map(|z| (z.re, z.im)).collect();
-        reach = points.iter().map(|p| p.0.hypot(p.1)).fold(reach, f64::max);
         series.push(Series { label: format!("s_c K_w (1 - alpha S), omega_c = {w:.0} rad/s"), points, color: COLORS[i], dashed: false });
     }
     if let Some(f) = force {
         series.push(Series { label: format!("|F_d| = {f:.0} N"), points: circle(f), color: COLORS[2], dashed: false });
-        reach = reach.max(f);
     }
     series.push(Series { label: format!("|s_c K_w| = {limit:.0} N"), points: circle(limit), color: COLORS[3], dashed: true });
-    let _ = reach;
     vec![energy, Panel { title: "Construction (4.24): circle F_d e^{-j psi}, ray".into(), x_label: "Re [N]".into(), y_label: "Im [N]".into(), series }]
 }

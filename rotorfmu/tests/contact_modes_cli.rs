@@ -57,11 +57,17 @@ fn disk_at_300_rad_s_prints_the_limit_roots_and_modes() {
 
 #[test]
 fn rig_with_modal_reduction_runs_at_node_15() {
-    let out = run(&["contact-modes", "configs/rig-contact.toml", "--omega", "226", "--station", "nde", "--disk", "disk4", "--modes", "4", "--force", "200"]);
+    // The PD-equivalent bearings of thesis 4.5 (configs/rig-pd.toml; rig-contact.toml has the
+    // magnets' negative stiffness only, its controller is a separate FMU).
+    let out = run(&["contact-modes", "configs/rig-pd.toml", "--omega", "226", "--station", "nde", "--disk", "disk4", "--clearance", "0.825e-3", "--modes", "4", "--force", "200"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let stdout = String::from_utf8(out.stdout).unwrap();
-    // s_c = 0.825 mm and mu from the [[model.contacts]] entry; 4 modes per plane.
     assert!(stdout.contains("s_c = 0.000825 m, mu = 0.15") && stdout.contains("4 modes per plane"), "{stdout}");
+    // The library's values (rotorsim/tests/contact_modes.rs): limit 565.8 N with 4 modes, first
+    // super-synchronous root 405 rad/s with F_dmin 38.4 N (thesis: 47 N).
+    assert!(stdout.contains("|s_c K_w| = 565.7"), "{stdout}");
+    let first = rows(&stdout).into_iter().find(|r| r[0].parse::<f64>().unwrap() > 226.0).unwrap();
+    assert!((first[0].parse::<f64>().unwrap() - 405.07).abs() < 0.1 && (first[2].parse::<f64>().unwrap() - 38.42).abs() < 0.01, "{first:?}");
 }
 
 #[test]

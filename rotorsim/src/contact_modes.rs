@@ -67,8 +67,9 @@ pub struct ComplexRotor {
     pub mass: Mat<c64>,
     pub damping: Mat<c64>,
     pub stiffness: Mat<c64>,
-    /// Complex DOF index of each z-plane DOF of the real model: `complex_of[real z index]`.
+    /// Real-model index of the z-plane DOF (`r_z` or `psi_z`) of each complex DOF.
     pub z_dofs: Vec<usize>,
+    /// Real-model index of its y-plane partner (`r_y` or `psi_y`).
     pub y_dofs: Vec<usize>,
 }
 
@@ -430,8 +431,9 @@ impl ContactModeAnalysis {
         (a, b, c)
     }
 
-    /// The energy function `Pi(w_c)` (4.38): the `alpha`-independent part, whose roots are the
-    /// possible contact frequencies [s^2/kg units: energy / (s_c alpha)^2 times the mass].
+    /// The energy function `Pi(w_c)` (4.38): the `alpha`-independent part of
+    /// `(V_xi(0+) - beta V_xi(0-)) 2 / (s_c alpha)^2` (units 1/kg), whose roots are the possible
+    /// contact frequencies.
     pub fn energy(&self, omega_c: f64) -> f64 {
         self.energy_terms(omega_c).0
     }
