@@ -181,18 +181,23 @@ def test_stable_mode_persists_unstable_mode_leaves(omega, eps, stable):
     tc = r["tc"]
     late = [e for e in events if e[0] > (periods - 15) * tc]
     if stable:
-        # Persists: impacts at every period over the last 15 (the first one at T_c/2 after the
-        # start), at the predicted phase psi (the rotating frame of the analysis is at
-        # Omega t + psi, so the contact point is at angle psi from the force direction, here
-        # taken at phase 0): within 0.1 rad. The FMU's Hertzian contact lasts ~0.5 ms and its
-        # restitution depends on the impact speed, so the match is approximate.
+        # Persists: an impact every period over the last 15 (the first impact comes within one
+        # period of the start), at the predicted phase psi of the contact point from the force
+        # direction (the analysis's rotating frame is at Omega t + psi). Measured over the last
+        # 15 periods: |psi error| <= 0.018 rad (180 rad/s) and 0.013 rad (300 rad/s), period
+        # within 0.4 %. The FMU's contact is Hertzian (~0.5 ms long, restitution depending on
+        # the impact speed), the analysis's instantaneous: bounds 0.05 rad and 1 %.
         assert len(late) >= 14, (len(events), events[-3:])
         phases = np.array([p for _, p in late])
-        assert np.max(np.abs(np.angle(np.exp(1j * (phases - mode["psi"]))))) < 0.1, (phases, mode["psi"])
+        assert np.max(np.abs(np.angle(np.exp(1j * (phases - mode["psi"]))))) < 0.05, (phases, mode["psi"])
         gaps = np.diff([s for s, _ in late])
-        assert np.max(np.abs(gaps / tc - 1)) < 0.05, gaps / tc
+        assert np.max(np.abs(gaps / tc - 1)) < 0.01, gaps / tc
     else:
-        # Leaves: no impact in the last 15 predicted periods (thesis 4.3.5: a few contacts, then
-        # a contact-free orbit or another mode); whatever it does, it is not this mode.
-        same = [e for e in late if abs(np.angle(np.exp(1j * (e[1] - mode["psi"])))) < 0.1]
-        assert len(same) < 3, (len(events), late[:5])
+        # Leaves: a few impacts (measured 3 at 180 rad/s, as the thesis's Figure 4.7 shows for
+        # mode A, and 1 at 300 rad/s), then none; the rotor settles on the contact-free
+        # synchronous orbit of radius |F_d / (K - Omega^2 M + j Omega D)| (0.81 / 0.42 s_c):
+        # within 1 % over the last 15 periods (transients decay as exp(-D t / 2M): below e^-8 by then).
+        assert len(events) < 10 and not late, (len(events), late[:5])
+        radius = mode["force"] / abs(K - omega**2 * M + 1j * omega * D)
+        tail = np.array([abs(q) for s, q, _ in r["samples"] if s > (periods - 15) * tc])
+        assert np.max(np.abs(tail / radius - 1)) < 0.01, (tail.min() / radius, tail.max() / radius)
