@@ -164,6 +164,17 @@ fn panels(analysis: &ContactModeAnalysis, grid: &[f64], frequencies: &[f64], for
     }
     if let Some(f) = force {
         series.push(Series { label: format!("|F_d| = {f:.0} N"), points: circle(f), color: COLORS[2], dashed: false });
+        // The modes: a cross at each intersection (size 3 % of the limit circle).
+        let size = 0.03 * limit.max(f);
+        for &w in frequencies.iter().filter(|&&w| w > omega).take(2) {
+            let line = analysis.line(w);
+            for m in analysis.modes(w, f) {
+                let z = line.at(m.alpha);
+                let cross = vec![(z.re - size, z.im), (z.re + size, z.im), (z.re, z.im), (z.re, z.im - size), (z.re, z.im + size)];
+                let label = format!("psi = {:.2} rad, alpha = {:.0} Ns/m{}", m.psi, m.alpha, if m.stable { " (stable)" } else { "" });
+                series.push(Series { label, points: cross, color: COLORS[if m.stable { 2 } else { 1 }], dashed: false });
+            }
+        }
     }
     series.push(Series { label: format!("|s_c K_w| = {limit:.0} N"), points: circle(limit), color: COLORS[3], dashed: true });
     vec![energy, Panel { title: "Construction (4.24): circle F_d e^{-j psi}, ray".into(), x_label: "Re [N]".into(), y_label: "Im [N]".into(), series }]
