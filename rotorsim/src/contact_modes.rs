@@ -441,6 +441,10 @@ impl ContactModeAnalysis {
     /// Roots of `Pi` in `[omega_c_min, omega_c_max]`: sign changes on a logarithmic grid of
     /// `points`, refined by bisection to a relative 1e-12.
     pub fn energy_roots(&self, omega_c_min: f64, omega_c_max: f64, points: usize) -> Vec<f64> {
+        if !(omega_c_min > 0.0 && omega_c_max > omega_c_min && omega_c_max.is_finite()) {
+            return Vec::new();
+        }
+        let points = points.max(2);
         let grid: Vec<f64> = (0..points).map(|k| omega_c_min * (omega_c_max / omega_c_min).powf(k as f64 / (points - 1) as f64)).collect();
         let mut roots = Vec::new();
         let mut previous = (grid[0], self.energy(grid[0]));
