@@ -8,8 +8,14 @@
 //! (the AMB FMU's inputs). A sampled controller's outputs are held samples: no direct
 //! feedthrough. A continuous one with a direct term `D` declares exactly the sensors each
 //! output depends on.
+//!
+//! With `[model.recovery]` (docs/RECOVERY.md) the FMU also takes the rotor angle `phi` [rad]
+//! and outputs the recovery logic's status: `recovery.state` (0 idle, 1 detecting,
+//! 2 estimating, 3 recovering, 4 recovered, 5 failed), `recovery.attempts`, `recovery.force`
+//! [N], `recovery.force_phase` and `recovery.contact_phase` [rad] (rotating frame) and
+//! `recovery.sigma` [rad]; without it the FMU is unchanged.
 
-use fmi2_export::{BooleanVar, Decl, Model, ModelInfo, RealVar, StepError, TableBuilder, Values, VariableTable};
+use fmi2_export::{BooleanVar, Decl, IntegerVar, Model, ModelInfo, RealVar, StepError, TableBuilder, Values, VariableTable};
 use rotorsim::controller::{Controller, ControllerConfig};
 
 pub struct ControllerFmu {
@@ -18,6 +24,8 @@ pub struct ControllerFmu {
     omega: Option<RealVar>,
     integrator_on: Option<BooleanVar>,
     currents: Vec<RealVar>,
+    /// `phi` input and status outputs of the recovery logic, when configured.
+    recovery: Option<RecoveryPorts>,
     /// Scratch: the sensor displacements of the present input.
     displacements: Vec<[f64; 2]>,
     /// 1 / sample_rate of a sampled controller.
@@ -31,6 +39,17 @@ pub struct ControllerFmu {
 /// two minutes at 8192 Hz, far beyond any communication step, and well under a second of work.
 const MAX_SAMPLES_PER_STEP: f64 = 1e6;
 
+#[derive(Clone, Copy, Debug)]
+struct RecoveryPorts {
+    phi: RealVar,
+    state: IntegerVar,
+    attempts: IntegerVar,
+    force: RealVar,
+    force_phase: RealVar,
+    contact_phase: RealVar,
+    sigma: RealVar,
+}
+
 impl std::fmt::Debug for ControllerFmu {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "ControllerFmu({} sensors, {} currents)", self.sensors.len(), self.currents.len())
@@ -43,6 +62,12 @@ impl ControllerFmu {
             *slot = [v[*rz], v[*ry]];
         }
         self.controller.set_input(&self.displacements);
+        if let Some(r) = &self.recovery {
+            if !v[r.phi].is_finite() {
+                return Err(format!("phi = {}: the rotor angle must be finite", v[r.phi]));
+            }
+            self.controller.set_phi(v[r.phi]);
+        }
         let omega = self.omega.map_or(0.0, |w| v[w]);
         Ok((omega, self.integrator_on.is_none_or(|b| v[b])))
     }
@@ -50,6 +75,15 @@ impl ControllerFmu {
     fn write_outputs(&self, v: &mut Values) {
         for (var, value) in self.currents.iter().zip(self.controller.output()) {
             v[*var] = *value;
+        }
+        if let (Some(p), Some(r)) = (&self.recovery, self.controller.recovery()) {
+            let finite_or_zero = |x: f64| if x.is_finite() { x } else { 0.0 };
+            v[p.state] = r.state() as i32;
+            v[p.attempts] = r.attempts() as i32;
+            v[p.force] = r.amplitude();
+            v[p.force_phase] = if r.amplitude() > 0.0 { r.force_phase() } else { 0.0 };
+            v[p.contact_phase] = finite_or_zero(r.contact_phase());
+            v[p.sigma] = finite_or_zero(r.last_window().1);
         }
     }
 }
@@ -134,9 +168,28 @@ impl Model for ControllerFmu {
                 );
             }
         }
+        let recovery = controller.has_recovery().then(|| {
+            let none: &[&str] = &[];
+            let status = |t: &mut TableBuilder, name: &str, what: &str, unit: &str| {
+                t.real(Decl::output(&format!("recovery.{name}"), what).unit(unit).initially_depends_on(none))
+            };
+            RecoveryPorts {
+                phi: t.real(Decl::input("phi", "Rotor angle (the rotor FMU's phi), for the rotating frame of the recovery logic").unit("rad").start(0.0)),
+                state: t.integer(
+                    Decl::output("recovery.state", "Recovery state: 0 idle, 1 detecting, 2 estimating, 3 recovering, 4 recovered, 5 failed")
+                        .discrete()
+                        .initially_depends_on(none),
+                ),
+                attempts: t.integer(Decl::output("recovery.attempts", "Recovery attempts started").discrete().initially_depends_on(none)),
+                force: status(&mut t, "force", "Amplitude of the recovery force F_r", "N"),
+                force_phase: status(&mut t, "force_phase", "Angle of F_r in the rotating frame (5.13); 0 without force", "rad"),
+                contact_phase: status(&mut t, "contact_phase", "Contact point phi_m of the present or last attempt, rotating frame; 0 before", "rad"),
+                sigma: status(&mut t, "sigma", "Standard deviation of the contact phases of the last window with contact; 0 before", "rad"),
+            }
+        });
         let displacements = vec![[0.0; 2]; sensors.len()];
         let sample_period = config.sample_rate.map(|rate| 1.0 / rate);
-        Ok((t.build(), ControllerFmu { controller, sensors, omega, integrator_on, currents, displacements, sample_period, restored: None }))
+        Ok((t.build(), ControllerFmu { controller, sensors, omega, integrator_on, currents, recovery, displacements, sample_period, restored: None }))
     }
 
     fn initialize(&mut self, v: &mut Values) -> Result<(), String> {

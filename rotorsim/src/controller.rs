@@ -34,8 +34,17 @@
 //! matrices). The first sample is at `t_0`, taken at initialisation. Without `sample_rate` the
 //! law is integrated exactly over each step with the input held; a continuous law with `D != 0`
 //! then has direct feedthrough.
+//!
+//! # Contact recovery (optional `[model.recovery]`, docs/RECOVERY.md)
+//! A synchronous feed-forward current added to the feedback current of one actuator before the
+//! limit: the state machine of [`crate::recovery`] runs on every `sample_rate / 2048`-th
+//! controller sample, fed `w = (r_z + j r_y) e^{-j phi}` of its sensor (station frame) with the
+//! rotor angle `phi` of the held input; the force `F_r` it decides is turned into the station
+//! frame with `phi` advanced to the middle of the sample's hold (speed estimated from the `phi`
+//! of successive steps), rotated into the actuator's axes and divided by `k_i`.
 
 use crate::linalg::expm;
+use crate::recovery::{Recovery, RecoveryConfig};
 use faer::Mat;
 use serde::Deserialize;
 
@@ -122,6 +131,8 @@ pub struct ControllerConfig {
     pub pd: Vec<PdConfig>,
     pub state_space: Option<StateSpaceConfig>,
     pub lpv: Option<LpvConfig>,
+    /// Contact recovery by synchronous feed-forward (docs/RECOVERY.md).
+    pub recovery: Option<RecoveryConfig>,
 }
 
 fn valid_name(name: &str) -> bool {
@@ -227,6 +238,64 @@ struct Integrator {
     k_i: f64,
 }
 
+/// The recovery logic inside the controller: its sensor and actuator, and the rotor angle.
+#[derive(Clone, Debug)]
+struct RecoveryRunner {
+    machine: Recovery,
+    sensor: usize,
+    actuator: usize,
+    /// Controller samples per recovery sample.
+    decimation: u64,
+    /// Station-frame displacement of the sensor and rotor angle of the held input.
+    displacement: [f64; 2],
+    phi: f64,
+    /// Time and angle of the previous step's input, for the speed estimate (NaN: none yet).
+    previous: [f64; 2],
+    omega: f64,
+    /// Time of the present step's input.
+    input_time: f64,
+    /// Controller samples taken since initialisation.
+    samples: u64,
+    /// The offset currents of the actuator's two axes [A].
+    offset: [f64; 2],
+}
+
+impl RecoveryRunner {
+    /// Snapshot length: the state machine, then 10 scalars.
+    fn state_len(&self) -> usize {
+        self.machine.state_len() + 10
+    }
+
+    fn save(&self, out: &mut [f64]) {
+        let m = self.machine.state_len();
+        self.machine.save_state(&mut out[..m]);
+        let [z, y] = self.displacement;
+        let [t0, phi0] = self.previous;
+        out[m..m + 10].copy_from_slice(&[z, y, self.phi, t0, phi0, self.omega, self.input_time, self.samples as f64, self.offset[0], self.offset[1]]);
+    }
+
+    fn restore(&mut self, saved: &[f64]) -> Result<(), String> {
+        let m = self.machine.state_len();
+        let s = &saved[m..m + 10];
+        // previous (3, 4) and input_time (6) are NaN before the first step.
+        if [0, 1, 2, 5, 7, 8, 9].iter().any(|&k| !s[k].is_finite()) || [3, 4, 6].iter().any(|&k| s[k].is_infinite()) {
+            return Err("recovery state: non-finite values".into());
+        }
+        if !(s[7] >= 0.0 && s[7].fract() == 0.0 && s[7] < 9.0e15) {
+            return Err(format!("recovery state: sample count {} is not an integer >= 0", s[7]));
+        }
+        self.machine.restore_state(&saved[..m])?;
+        self.displacement = [s[0], s[1]];
+        self.phi = s[2];
+        self.previous = [s[3], s[4]];
+        self.omega = s[5];
+        self.input_time = s[6];
+        self.samples = s[7] as u64;
+        self.offset = [s[8], s[9]];
+        Ok(())
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Controller {
     pub sensors: Vec<SensorConfig>,
@@ -253,6 +322,7 @@ pub struct Controller {
     /// `direct[r][k]`: output `r` reads sensor `k` through `D`: at every instant when
     /// `feedthrough`, at the first sample (initialisation) when sampled.
     pub direct: Vec<Vec<bool>>,
+    recovery: Option<RecoveryRunner>,
 }
 
 /// The interpolation weight of the upper of the two neighbouring vertices, and the lower's index.
@@ -377,7 +447,38 @@ impl Controller {
                     .collect()
             })
             .collect();
+        let recovery = match &config.recovery {
+            None => None,
+            Some(r) => {
+                let rate = config.sample_rate.ok_or("recovery: the recovery logic needs a sampled controller (sample_rate)")?;
+                let machine = Recovery::new(r, rate)?;
+                let sensor = config
+                    .sensors
+                    .iter()
+                    .position(|s| s.name == r.sensor)
+                    .ok_or_else(|| format!("recovery.sensor = \"{}\": no such sensor", r.sensor))?;
+                let actuator = config
+                    .actuators
+                    .iter()
+                    .position(|a| a.name == r.actuator)
+                    .ok_or_else(|| format!("recovery.actuator = \"{}\": no such actuator", r.actuator))?;
+                Some(RecoveryRunner {
+                    machine,
+                    sensor,
+                    actuator,
+                    decimation: (rate / r.sample_rate).round() as u64,
+                    displacement: [0.0; 2],
+                    phi: 0.0,
+                    previous: [f64::NAN; 2],
+                    omega: 0.0,
+                    input_time: f64::NAN,
+                    samples: 0,
+                    offset: [0.0; 2],
+                })
+            }
+        };
         Ok(Controller {
+            recovery,
             direct,
             sensors: config.sensors.clone(),
             actuators: config.actuators.clone(),
@@ -481,10 +582,30 @@ impl Controller {
 
     /// Rotates the station-frame sensor displacements `[rz, ry]` per sensor into the axis signals.
     pub fn set_input(&mut self, displacements: &[[f64; 2]]) {
+        if let Some(r) = &mut self.recovery {
+            r.displacement = displacements[r.sensor];
+        }
         for (k, (s, [z, y])) in self.sensors.iter().zip(displacements).enumerate() {
             let (sin, cos) = s.axis_angle.sin_cos();
             self.input[2 * k] = cos * z + sin * y;
             self.input[2 * k + 1] = -sin * z + cos * y;
+        }
+    }
+
+    /// Whether `[model.recovery]` is configured (the FMU then has a `phi` input).
+    pub fn has_recovery(&self) -> bool {
+        self.recovery.is_some()
+    }
+
+    /// The recovery logic, when configured.
+    pub fn recovery(&self) -> Option<&Recovery> {
+        self.recovery.as_ref().map(|r| &r.machine)
+    }
+
+    /// The rotor angle of the present input [rad] (used by the recovery logic only).
+    pub fn set_phi(&mut self, phi: f64) {
+        if let Some(r) = &mut self.recovery {
+            r.phi = phi;
         }
     }
 
@@ -494,6 +615,10 @@ impl Controller {
         self.state.iter_mut().for_each(|x| *x = 0.0);
         self.start_time = f64::NAN;
         self.next_sample = 1;
+        if let Some(r) = &mut self.recovery {
+            r.machine = Recovery::new(r.machine.config(), 1.0 / self.period.expect("recovery needs sampling")).expect("checked in new");
+            (r.previous, r.omega, r.input_time, r.samples, r.offset) = ([f64::NAN; 2], 0.0, f64::NAN, 0, [0.0; 2]);
+        }
         if self.period.is_some() {
             self.sample(omega, integrate);
         } else {
@@ -535,6 +660,10 @@ impl Controller {
         for (k, g) in self.integrators.iter().enumerate() {
             self.output[g.output] -= g.k_i * self.state[n + k];
         }
+        if let Some(rec) = &self.recovery {
+            self.output[2 * rec.actuator] += rec.offset[0];
+            self.output[2 * rec.actuator + 1] += rec.offset[1];
+        }
         for (r, y) in self.output.iter_mut().enumerate() {
             if let Some(limit) = self.actuators[r / 2].i_max {
                 *y = y.clamp(-limit, limit);
@@ -544,9 +673,37 @@ impl Controller {
 
     /// One sample: output from the present state, then the state update over one period.
     fn sample(&mut self, omega: f64, integrate: bool) {
+        if self.recovery.is_some() {
+            self.recovery_sample();
+        }
         self.evaluate_output(omega);
         let period = self.period.expect("sampled");
         self.advance(omega, period, integrate);
+    }
+
+    /// The recovery logic at the present sample `t_k` (index `next_sample - 1` after the
+    /// first): every `decimation`-th sample feeds the state machine; then the offset current.
+    fn recovery_sample(&mut self) {
+        let period = self.period.expect("recovery needs sampling");
+        let index = if self.start_time.is_nan() { 0 } else { self.next_sample };
+        let sample_time = if self.start_time.is_nan() { f64::NAN } else { self.start_time + index as f64 * period };
+        let r = self.recovery.as_mut().expect("checked");
+        if r.samples % r.decimation == 0 {
+            // Rotating frame (SPEC 2): w = (q_z + j q_y) e^{-j phi}.
+            let (s, c) = r.phi.sin_cos();
+            let [z, y] = r.displacement;
+            r.machine.sample([c * z + s * y, -s * z + c * y]);
+        }
+        r.samples += 1;
+        let [fr, fi] = r.machine.force();
+        // The output is held over [t_k, t_k + period]: phi advanced from the input's time to
+        // the middle of the hold.
+        let lead = if r.input_time.is_nan() || sample_time.is_nan() { 0.0 } else { r.omega * (sample_time - r.input_time + 0.5 * period) };
+        let (s, c) = (r.phi + lead).sin_cos();
+        let (fz, fy) = (c * fr - s * fi, s * fr + c * fi);
+        let (sa, ca) = r.machine.config().axis_angle.sin_cos();
+        let k_i = r.machine.config().k_i;
+        r.offset = [(ca * fz + sa * fy) / k_i, (-sa * fz + ca * fy) / k_i];
     }
 
     /// `x <- Phi x + Gamma u` (the step law's update), and the integrators over `h`.
@@ -585,6 +742,15 @@ impl Controller {
         if self.start_time.is_nan() {
             self.start_time = time;
         }
+        if let Some(r) = &mut self.recovery {
+            // Speed from the rotor angle of successive steps (phi is the integral of Omega).
+            let [t0, phi0] = r.previous;
+            if !t0.is_nan() && time > t0 {
+                r.omega = (r.phi - phi0) / (time - t0);
+            }
+            r.previous = [time, r.phi];
+            r.input_time = time;
+        }
         match self.period {
             Some(period) => {
                 let end = time + h + 1e-9 * period;
@@ -613,27 +779,41 @@ impl Controller {
     /// The state for FMU snapshots: linear and integrator states, held outputs, next sample,
     /// start time (NaN before the first step).
     pub fn state_len(&self) -> usize {
-        self.state.len() + self.output.len() + 2
+        self.state.len() + self.output.len() + self.recovery.as_ref().map_or(0, RecoveryRunner::state_len) + 2
     }
 
+    /// Layout: linear and integrator states, outputs, the recovery block (when configured),
+    /// then the sample clock (next sample index, start time) as the last two entries.
     pub fn save_state(&self, out: &mut [f64]) {
         let (s, o) = (self.state.len(), self.output.len());
         out[..s].copy_from_slice(&self.state);
         out[s..s + o].copy_from_slice(&self.output);
-        out[s + o] = self.next_sample as f64;
-        out[s + o + 1] = self.start_time;
+        let mut end = s + o;
+        if let Some(r) = &self.recovery {
+            r.save(&mut out[end..end + r.state_len()]);
+            end += r.state_len();
+        }
+        out[end] = self.next_sample as f64;
+        out[end + 1] = self.start_time;
     }
 
     pub fn restore_state(&mut self, saved: &[f64]) -> Result<(), String> {
         let (s, o) = (self.state.len(), self.output.len());
-        if !saved[..s + o + 1].iter().all(|x| x.is_finite()) || saved[s + o + 1].is_infinite() {
+        let end = self.state_len() - 2;
+        if !saved[..s + o].iter().all(|x| x.is_finite()) || !saved[end].is_finite() || saved[end + 1].is_infinite() {
             return Err("non-finite controller state".into());
         }
-        self.start_time = saved[s + o + 1];
-        let next = saved[s + o];
+        let next = saved[end];
         if !(next >= 1.0 && next.fract() == 0.0 && next < 9.0e15) {
             return Err(format!("controller state: next sample index {next} is not a positive integer"));
         }
+        if let Some(r) = &mut self.recovery {
+            // Checked on a copy: a refused state leaves the controller as it was.
+            let mut copy = r.clone();
+            copy.restore(&saved[s + o..end])?;
+            *r = copy;
+        }
+        self.start_time = saved[end + 1];
         self.state.copy_from_slice(&saved[..s]);
         self.output.copy_from_slice(&saved[s..s + o]);
         self.next_sample = next as u64;

@@ -13,4 +13,6 @@ pub mod control;
 pub mod controller;
 pub mod filter;
 pub mod linalg;
+pub mod recovery;
 pub mod rotor;
+pub mod unbalance;
