@@ -10,12 +10,12 @@
 //! output depends on.
 //!
 //! With `[model.recovery]` (docs/RECOVERY.md) the FMU also takes the rotor angle `phi` [rad]
-//! and outputs the recovery logic's status: `recovery.state` (0 idle, 1 detecting,
+//! and outputs the recovery logic's status (Real, discrete, whole numbers for the first two): `recovery.state` (0 idle, 1 detecting,
 //! 2 estimating, 3 recovering, 4 recovered, 5 failed), `recovery.attempts`, `recovery.force`
 //! [N], `recovery.force_phase` and `recovery.contact_phase` [rad] (rotating frame) and
 //! `recovery.sigma` [rad]; without it the FMU is unchanged.
 
-use fmi2_export::{BooleanVar, Decl, IntegerVar, Model, ModelInfo, RealVar, StepError, TableBuilder, Values, VariableTable};
+use fmi2_export::{BooleanVar, Decl, Model, ModelInfo, RealVar, StepError, TableBuilder, Values, VariableTable};
 use rotorsim::controller::{Controller, ControllerConfig};
 
 pub struct ControllerFmu {
@@ -42,8 +42,10 @@ const MAX_SAMPLES_PER_STEP: f64 = 1e6;
 #[derive(Clone, Copy, Debug)]
 struct RecoveryPorts {
     phi: RealVar,
-    state: IntegerVar,
-    attempts: IntegerVar,
+    /// Real with discrete variability, holding whole numbers: fmi2-export declares an output's
+    /// type from its start value, and a calculated output has none.
+    state: RealVar,
+    attempts: RealVar,
     force: RealVar,
     force_phase: RealVar,
     contact_phase: RealVar,
@@ -78,8 +80,8 @@ impl ControllerFmu {
         }
         if let (Some(p), Some(r)) = (&self.recovery, self.controller.recovery()) {
             let finite_or_zero = |x: f64| if x.is_finite() { x } else { 0.0 };
-            v[p.state] = r.state() as i32;
-            v[p.attempts] = r.attempts() as i32;
+            v[p.state] = r.state() as i32 as f64;
+            v[p.attempts] = f64::from(r.attempts());
             v[p.force] = r.amplitude();
             v[p.force_phase] = if r.amplitude() > 0.0 { r.force_phase() } else { 0.0 };
             v[p.contact_phase] = finite_or_zero(r.contact_phase());
@@ -175,12 +177,12 @@ impl Model for ControllerFmu {
             };
             RecoveryPorts {
                 phi: t.real(Decl::input("phi", "Rotor angle (the rotor FMU's phi), for the rotating frame of the recovery logic").unit("rad").start(0.0)),
-                state: t.integer(
+                state: t.real(
                     Decl::output("recovery.state", "Recovery state: 0 idle, 1 detecting, 2 estimating, 3 recovering, 4 recovered, 5 failed")
                         .discrete()
                         .initially_depends_on(none),
                 ),
-                attempts: t.integer(Decl::output("recovery.attempts", "Recovery attempts started").discrete().initially_depends_on(none)),
+                attempts: t.real(Decl::output("recovery.attempts", "Recovery attempts started").discrete().initially_depends_on(none)),
                 force: status(&mut t, "force", "Amplitude of the recovery force F_r", "N"),
                 force_phase: status(&mut t, "force_phase", "Angle of F_r in the rotating frame (5.13); 0 without force", "rad"),
                 contact_phase: status(&mut t, "contact_phase", "Contact point phi_m of the present or last attempt, rotating frame; 0 before", "rad"),
