@@ -182,6 +182,11 @@ pub fn quadrant_test(points: &[[f64; 2]]) -> bool {
 /// `(-pi, pi]`; the median and the (population) standard deviation of these, the median turned
 /// back into an absolute angle. `None` without points.
 pub fn contact_phase(points: &[[f64; 2]]) -> Option<(f64, f64)> {
+    contact_phase_with(points, &mut Vec::new())
+}
+
+/// [`contact_phase`] with a scratch buffer (no allocation once it holds `points.len()`).
+fn contact_phase_with(points: &[[f64; 2]], rel: &mut Vec<f64>) -> Option<(f64, f64)> {
     if points.is_empty() {
         return None;
     }
@@ -192,8 +197,9 @@ pub fn contact_phase(points: &[[f64; 2]]) -> Option<(f64, f64)> {
         s += im / r;
     }
     let mean = s.atan2(c);
-    let mut rel: Vec<f64> = points.iter().map(|&[re, im]| wrap(im.atan2(re) - mean)).collect();
-    rel.sort_by(f64::total_cmp);
+    rel.clear();
+    rel.extend(points.iter().map(|&[re, im]| wrap(im.atan2(re) - mean)));
+    rel.sort_unstable_by(f64::total_cmp);
     let n = rel.len();
     let median = if n % 2 == 1 { rel[n / 2] } else { 0.5 * (rel[n / 2 - 1] + rel[n / 2]) };
     let avg = rel.iter().sum::<f64>() / n as f64;
@@ -224,6 +230,8 @@ pub struct Recovery {
     state: RecoveryState,
     /// Rotating-frame points above `s_t` in the present window, as `[re, im]`.
     points: Vec<[f64; 2]>,
+    /// Scratch of the phase statistics (capacity `window`: no allocation while running).
+    scratch: Vec<f64>,
     /// Sample index within the present cycle (window, then gap).
     cycle_index: usize,
     /// Samples since the present attempt's ramp started.
@@ -308,6 +316,7 @@ impl Recovery {
             config: config.clone(),
             state: RecoveryState::Idle,
             points: Vec::with_capacity(c.window),
+            scratch: Vec::with_capacity(c.window),
             cycle_index: 0,
             ramp_index: 0,
             phi_m: f64::NAN,
@@ -376,11 +385,11 @@ impl Recovery {
     }
 
     /// Evaluates the present window's points.
-    pub fn evaluate(&self) -> WindowResult {
+    fn evaluate(&mut self) -> WindowResult {
         WindowResult {
             count: self.points.len(),
             quadrants_ok: quadrant_test(&self.points),
-            phase: contact_phase(&self.points),
+            phase: contact_phase_with(&self.points, &mut self.scratch),
             fraction: self.points.len() as f64 / self.window_samples as f64,
         }
     }
