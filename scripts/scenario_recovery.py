@@ -15,6 +15,7 @@ Scenarios (names for --only):
   disk300-known    Omega = 300 rad/s, eps = 0.2 mm known, base shake
   disk300-unknown  eps 0.02 mm, mass loss +0.18 mm at t = 0.5 s, base shake at 0.75 s
   disk180-phase-error  as disk180-unknown with a deliberate phase error of 0.36 rad > e = 0.339 rad (5.7)
+  rig151, rig226   the flexible rig (PD), eps 0.4 / 0.285 mm on disk4, base shake, force through amb_nde
 
 Writes target/recovery/<scenario>.csv and .png. --duration shortens every run (CI).
 """
@@ -48,6 +49,7 @@ def library(crate, env):
 
 CONTROLLER_SO = library("fmu_controller", "CONTROLLER_FMU_SO")
 ROTOR_SO = library("fmu_rotor", "ROTOR_FMU_SO")
+AMB_SO = library("fmu_amb", "AMB_FMU_SO")
 STATE_NAMES = ["idle", "detecting", "estimating", "recovering", "recovered", "failed"]
 
 
@@ -154,6 +156,56 @@ def simulate_disk(rotor_fmu, controller_fmu, omega, eps0, eps_phase=0.0, eps_los
         ctrl.close()
 
 
+def simulate_rig(rotor_fmu, amb_fmu, controller_fmu, omega, eps, shake=(0.25, 0.4e-3, 20.0), duration=4.0, record_every=8):
+    """The rig (rotor with the node-15 auxiliary bearing, two AMB FMUs, the PD + recovery
+    controller), `eps` on the non-driven-end disk (disk4), one period of base shake along z."""
+    rotor, ctrl = Slave(rotor_fmu, "rotor"), Slave(controller_fmu, "recovery")
+    ambs = {b: Slave(amb_fmu, b) for b in ("amb_de", "amb_nde")}
+    sensors = ["s5.rz", "s5.ry", "s11.rz", "s11.ry", "nde.rz", "nde.ry", "phi"]
+    currents = ["amb_de.i_z", "amb_de.i_y", "amb_nde.i_z", "amb_nde.i_y"]
+    try:
+        rotor.set(["Omega", "disk4.eps", "disk4.eps_phase"], [omega, eps, 0.0])
+        for b, amb in ambs.items():
+            # No gravity in the rotor model: no gravity-compensation current (as simulate_rig.py).
+            amb.set(["i_g"], [0.0])
+        for x in [rotor, *ambs.values()]:
+            x.fmu.enterInitializationMode()
+            x.fmu.exitInitializationMode()
+        ctrl.set(sensors, rotor.get(sensors))
+        ctrl.fmu.enterInitializationMode()
+        ctrl.fmu.exitInitializationMode()
+        status = ["recovery.state", "recovery.attempts", "recovery.force", "recovery.force_phase", "recovery.contact_phase",
+                  "recovery.sigma"]
+        names = ["nde.rz", "nde.ry", "nde.Fr"]
+        contact_ref = rotor.vr["nde.in_contact"]
+        rec = {k: [] for k in ["t"] + names + status + ["in_contact"]}
+        for k in range(int(round(duration / STEP))):
+            t = k * STEP
+            t0, amp, freq = shake
+            s = t - t0
+            w = 2 * math.pi * freq
+            on = 0.0 <= s <= 1.0 / freq
+            rotor.set(["base.rz", "base.vz"], [amp * math.sin(w * s) if on else 0.0, amp * w * math.cos(w * s) if on else 0.0])
+            i = ctrl.get(currents)
+            for j, (b, amb) in enumerate(ambs.items()):
+                amb.set(["i_z", "i_y", "rz", "ry"], [i[2 * j], i[2 * j + 1]] + list(rotor.get([f"{b}.rz", f"{b}.ry"])))
+                rotor.set([f"{b}.Fz", f"{b}.Fy"], amb.get(["Fz", "Fy"]))
+            ctrl.set(sensors, rotor.get(sensors))
+            for x in [rotor, *ambs.values(), ctrl]:
+                x.fmu.doStep(t, STEP)
+            if k % record_every == 0:
+                rec["t"].append(t + STEP)
+                for n, v in zip(names + status, list(rotor.get(names)) + list(ctrl.get(status))):
+                    rec[n].append(v)
+                rec["in_contact"].append(bool(rotor.fmu.getBoolean([contact_ref])[0]))
+        out = {k: np.array(v) for k, v in rec.items()}
+        out["aux.rz"], out["aux.ry"], out["aux.Fr"] = out["nde.rz"], out["nde.ry"], out["nde.Fr"]
+        return out
+    finally:
+        for x in [rotor, ctrl, *ambs.values()]:
+            x.close()
+
+
 def summary(rec, clearance=0.8e-3, tail=0.5):
     """Figures of a run: final state, attempts, final force, contact in the last `tail` s."""
     t = rec["t"]
@@ -226,14 +278,35 @@ def run_scenario(name, duration, workdir):
     return simulate_disk(rotor, ctrl, float(speed), eps0, eps_loss=eps_loss, shake=shake, duration=duration)
 
 
+RIG_SCENARIOS = {
+    # name: (speed, eps on disk4, controller description, base shake) -- thesis 5.3.3. The
+    # shakes were chosen so that the PD-controlled rig stays in contact without recovery
+    # (checked by tests/test_recovery.py); at 226 rad/s a 20 Hz shake only bounces it once.
+    "rig151": (151.0, 0.4e-3, "rig-recovery-controller.toml", (0.25, 0.4e-3, 20.0)),
+    "rig226": (226.0, 0.285e-3, "rig-recovery-controller-226.toml", (0.25, 0.6e-3, 36.0)),
+}
+
+
+def run_rig_scenario(name, duration, workdir, recovery=True):
+    """`recovery=False`: the same controller with a threshold no orbit reaches (PD only)."""
+    speed, eps, config, shake = RIG_SCENARIOS[name]
+    text = (ROOT / "configs" / config).read_text()
+    if not recovery:
+        text = text.replace("threshold = 0.75e-3", "threshold = 1.0")
+    rotor = export((ROOT / "configs" / "rig-contact.toml").read_text(), Path(workdir) / "rig_rotor.fmu", ROTOR_SO)
+    amb = export((ROOT / "configs" / "thesis-amb.toml").read_text(), Path(workdir) / "amb.fmu", AMB_SO)
+    ctrl = export(text, Path(workdir) / f"{name}-{recovery}.fmu", CONTROLLER_SO)
+    return simulate_rig(rotor, amb, ctrl, speed, eps, shake=shake, duration=duration)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--duration", type=float, default=7.0)
-    ap.add_argument("--only", nargs="*", default=list(SCENARIOS))
+    ap.add_argument("--only", nargs="*", default=list(SCENARIOS) + list(RIG_SCENARIOS))
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.only:
-            rec = run_scenario(name, args.duration, tmp)
+            rec = run_scenario(name, args.duration, tmp) if name in SCENARIOS else run_rig_scenario(name, args.duration, tmp)
             path = write(rec, name)
             print(name, summary(rec), "->", path)
     return 0

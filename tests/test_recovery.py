@@ -83,3 +83,20 @@ def test_phase_error_beyond_the_margin_reports_failure(tmp_path):
     assert s["force"] == 0.0
     assert s["contact_in_tail"], s
     assert (rec["recovery.state"] != 4).all(), "never reported recovered"
+
+
+@pytest.mark.parametrize("name", ["rig151", "rig226"])
+def test_rig_recovers_through_the_node_12_bearing(name, tmp_path):
+    # The flexible rig (thesis 5.3.3): PD control, eps on the non-driven-end disk, contact at
+    # node 15 started by a base shake. Without recovery the contact persists (a contact
+    # fraction of >20 % in the last second: the bounce mode, not a transient); with the
+    # recovery force through amb_nde the run ends contact-free, "recovered" at one attempt.
+    clearance = 0.825e-3
+    base = sr.run_rig_scenario(name, 5.0, tmp_path, recovery=False)
+    last = base["t"] > 4.0
+    assert base["in_contact"][last].mean() > 0.2, "without recovery the contact must persist"
+    rec = sr.run_rig_scenario(name, 5.0, tmp_path)
+    s = sr.summary(rec, clearance=clearance, tail=1.0)
+    assert s["state"] == "recovered" and s["attempts"] == 1, s
+    assert not s["contact_in_tail"], s
+    assert s["max_r_tail"] < clearance, s
