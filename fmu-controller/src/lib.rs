@@ -106,12 +106,15 @@ impl Model for ControllerFmu {
             Some(rate) => format!("sampled at {rate} Hz (zero-order hold)"),
             None => "continuous, integrated exactly over each step".to_string(),
         };
+        let recovery = config.recovery.as_ref().map_or(String::new(), |r| {
+            format!(" With contact recovery (thesis 5.2-5.4): a synchronous force through {} from the rotating-frame motion at {}.", r.actuator, r.sensor)
+        });
         ModelInfo {
             model_name: "Rotor-bearing controller".into(),
             model_identifier: Self::MODEL_IDENTIFIER,
             description: format!(
                 "Magnetic-bearing controller, {law}, {timing}. Inputs: sensor displacements (station frame, relative to the \
-                 housing), rotated into the sensor axes; outputs: control currents of the bearing axes, as the amb FMU takes them."
+                 housing), rotated into the sensor axes; outputs: control currents of the bearing axes, as the amb FMU takes them.{recovery}"
             ),
             version: env!("CARGO_PKG_VERSION"),
             default_step: 1.0 / 8192.0,
