@@ -688,7 +688,7 @@ impl Controller {
         let index = if self.start_time.is_nan() { 0 } else { self.next_sample };
         let sample_time = if self.start_time.is_nan() { f64::NAN } else { self.start_time + index as f64 * period };
         let r = self.recovery.as_mut().expect("checked");
-        if r.samples % r.decimation == 0 {
+        if r.samples.is_multiple_of(r.decimation) {
             // Rotating frame (SPEC 2): w = (q_z + j q_y) e^{-j phi}.
             let (s, c) = r.phi.sin_cos();
             let [z, y] = r.displacement;

@@ -399,7 +399,7 @@ impl Recovery {
         use RecoveryState::*;
         if self.state == Recovering {
             self.ramp_index += 1;
-            if self.ramp_index % self.step_samples == 0 {
+            if self.ramp_index.is_multiple_of(self.step_samples) {
                 self.amplitude = (self.amplitude + self.config.force_step).min(self.config.force_limit);
                 self.force_phase = self.phase_for(self.amplitude);
             }
@@ -500,7 +500,7 @@ impl Recovery {
         let ramp = index(s[2], 9.0e15, "ramp index")?;
         let count = index(s[10], cycle.min(self.window_samples) as f64, "point count")?;
         let attempts = index(s[9], f64::from(self.config.max_attempts), "attempts")?;
-        if !(s[7].is_finite() && s[7] >= 0.0 && s[7] <= self.config.force_limit) || !s[8].is_finite() {
+        if !(s[7].is_finite() && s[7] >= 0.0 && s[7] <= self.config.force_limit && s[8].is_finite()) {
             return Err("recovery state: force amplitude or phase out of range".into());
         }
         if !s[13..13 + 2 * count].iter().all(|x| x.is_finite()) || s[3].is_infinite() || s[4].is_infinite() || s[5].is_infinite() {
@@ -525,19 +525,6 @@ impl Recovery {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn config() -> RecoveryConfig {
-        toml::from_str(
-            r#"
-            sensor = "s"
-            actuator = "a"
-            k_i = 1.0
-            threshold = 0.75e-3
-            psi_bounce = -0.36
-            "#,
-        )
-        .unwrap()
-    }
 
     #[test]
     fn wrap_is_into_minus_pi_pi() {

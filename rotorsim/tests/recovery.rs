@@ -278,11 +278,11 @@ fn controller_adds_the_force_as_a_current_offset() {
         let f = c64::from_polar(r.amplitude(), r.force_phase()) * c64::cis(phi_mid);
         let (s, c) = 0.3f64.sin_cos();
         let expected = [(c * f.re + s * f.im) / 2.0, (-s * f.re + c * f.im) / 2.0];
-        for axis in 0..2 {
+        for (axis, expected) in expected.iter().enumerate() {
             let offset = a.output()[axis] - b.output()[axis];
             // The speed estimate from successive phi is exact for phi = Omega t; the residue is
             // rounding of products of order 1e3.
-            assert!((offset - expected[axis]).abs() < 1e-9, "t = {t}, axis {axis}: {offset} vs {}", expected[axis]);
+            assert!((offset - expected).abs() < 1e-9, "t = {t}, axis {axis}: {offset} vs {expected}");
             max_offset = max_offset.max(offset.abs());
         }
     }
