@@ -106,10 +106,11 @@ class Slave:
 
 
 def simulate_disk(rotor_fmu, controller_fmu, omega, eps0, eps_phase=0.0, eps_loss=0.0, t_loss=0.5,
-                  shake=None, duration=5.0, record_every=8):
+                  shake=None, duration=5.0, record_every=8, step=STEP):
     """The disk system with recovery. `shake = (t0, amplitude [m], frequency [Hz])`: one period of
     a sine housing displacement along z (and its velocity). A mass loss adds `eps_loss` in phase
-    with the initial eccentricity at `t_loss`. Returns a dict of recorded arrays."""
+    with the initial eccentricity at `t_loss`. `step`: the communication step (the controller
+    samples at 8192 Hz whatever it is). Returns a dict of recorded arrays."""
     rotor, ctrl = Slave(rotor_fmu, "rotor"), Slave(controller_fmu, "recovery")
     try:
         rotor.set(["Omega", "disk.eps", "disk.eps_phase"], [omega, eps0, eps_phase])
@@ -124,10 +125,10 @@ def simulate_disk(rotor_fmu, controller_fmu, omega, eps0, eps_phase=0.0, eps_los
                   "recovery.contact_phase", "recovery.sigma"]
         contact_ref = rotor.vr["aux.in_contact"]
         rec = {k: [] for k in ["t"] + names + status + ["in_contact"]}
-        steps = int(round(duration / STEP))
+        steps = int(round(duration / step))
         lost = False
         for k in range(steps):
-            t = k * STEP
+            t = k * step
             if eps_loss and not lost and t >= t_loss:
                 rotor.set(["disk.eps"], [eps0 + eps_loss])
                 lost = True
@@ -141,12 +142,12 @@ def simulate_disk(rotor_fmu, controller_fmu, omega, eps0, eps_phase=0.0, eps_los
             rotor.set(["disk.Fz", "disk.Fy"], out)
             y = rotor.get(["aux.rz", "aux.ry", "phi"])
             ctrl.set(["aux.rz", "aux.ry", "phi"], y)
-            rotor.fmu.doStep(t, STEP)
-            ctrl.fmu.doStep(t, STEP)
+            rotor.fmu.doStep(t, step)
+            ctrl.fmu.doStep(t, step)
             if k % record_every == 0:
                 r = rotor.get(names)
                 c = ctrl.get(status)
-                rec["t"].append(t + STEP)
+                rec["t"].append(t + step)
                 for n, v in zip(names + status, list(r) + list(c)):
                     rec[n].append(v)
                 rec["in_contact"].append(bool(rotor.fmu.getBoolean([contact_ref])[0]))
@@ -269,13 +270,13 @@ SCENARIOS = {
 }
 
 
-def run_scenario(name, duration, workdir):
+def run_scenario(name, duration, workdir, step=STEP):
     speed, eps0, eps_loss, shake, known, error = SCENARIOS[name]
     rotor = export((ROOT / "configs" / "disk-contact.toml").read_text(), Path(workdir) / "rotor.fmu", ROTOR_SO)
     # Known unbalance: F_d is the unbalance force, at angle eps_phase = 0 in the rotating frame.
     text = disk_controller_text(speed, known_phase=0.0 if known else None, phase_error=error, max_attempts=1 if error else None)
     ctrl = export(text, Path(workdir) / f"{name}.fmu", CONTROLLER_SO)
-    return simulate_disk(rotor, ctrl, float(speed), eps0, eps_loss=eps_loss, shake=shake, duration=duration)
+    return simulate_disk(rotor, ctrl, float(speed), eps0, eps_loss=eps_loss, shake=shake, duration=duration, step=step)
 
 
 RIG_SCENARIOS = {

@@ -116,3 +116,13 @@ def test_built_recovery_fmus_validate_and_verify(name):
     assert validate_fmu(str(fmu)) == []
     run = subprocess.run([str(sr.ROTORFMU), "verify", str(fmu), "--max-glibc", "2.17"], capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stdout + run.stderr
+
+
+def test_recovery_with_a_communication_step_that_is_not_a_multiple(tmp_path):
+    # 100 us communication against 8192 Hz sampling (zero or one controller sample per step,
+    # the recovery every 4th): the controller's sample clock is independent of the step, so the
+    # unknown-unbalance recovery at 180 rad/s still ends contact-free at one attempt.
+    rec = sr.run_scenario("disk180-unknown", 6.0, tmp_path, step=1e-4)
+    s = sr.summary(rec)
+    assert s["state"] == "recovered" and s["attempts"] == 1, s
+    assert not s["contact_in_tail"], s
