@@ -1,0 +1,130 @@
+"""target/ssp/rig_recovery.ssp (configs/systems/rig_recovery.toml): the thesis rig with its
+node-15 auxiliary bearing, PD control and contact recovery through the node-12 bearing
+(thesis 5.3.3, docs/RECOVERY.md), at 151 rad/s with 0.4 mm on disk4.
+
+The unbalance alone touches the bearing once in the run-in and then settles on the contact-free
+orbit (0.63 mm, inside the 0.825 mm clearance: the system is bistable). One period of a 20 Hz,
+0.4 mm housing shake at 0.25 s (as scripts/scenario_recovery.py) throws it into persistent
+contact, from which the recovery controller must bring it out. The shake goes in through
+`rotorfmu simulate --change` and through libcosim's override manipulator; the two runs must be
+the same to rounding. fmpy's simulate_ssp, which takes no time-varying inputs, runs the first
+0.2 s without the shake against the project's runner.
+"""
+
+import math
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SSP = ROOT / "target" / "ssp" / "rig_recovery.ssp"
+RUNNER = ROOT / "target" / "release" / "rotorfmu"
+STEP = 1e-4
+STOP = 3.5
+CLEARANCE, THRESHOLD = 0.825e-3, 0.75e-3
+RECORDED = ["rotor.nde.rz", "rotor.nde.ry", "controller.recovery.state", "controller.recovery.force", "controller.recovery.attempts"]
+STATES = ["idle", "detecting", "estimating", "recovering", "recovered", "failed"]
+
+
+def shake():
+    """(time, base.rz, base.vz) changes: one period of 0.4 mm at 20 Hz from 0.25 s, on a 1 ms grid."""
+    w = 2 * math.pi * 20.0
+    out = []
+    for k in range(51):
+        s = k * 1e-3
+        on = k < 50
+        out.append((round(0.25 + s, 4), 0.4e-3 * math.sin(w * s) if on else 0.0, 0.4e-3 * w * math.cos(w * s) if on else 0.0))
+    return out
+
+
+def run_runner(tmp_path, stop, with_shake=True):
+    out = tmp_path / f"runner-{stop}-{with_shake}.csv"
+    args = [str(RUNNER), "simulate", str(SSP), "--stop", str(stop), "--out", str(out), "--record", ",".join(RECORDED)]
+    if with_shake:
+        for t, rz, vz in shake():
+            args += ["--change", f"{t}:rotor.base.rz={rz!r}", "--change", f"{t}:rotor.base.vz={vz!r}"]
+    subprocess.run(args, check=True, capture_output=True)
+    return np.loadtxt(out, delimiter=",", skiprows=1)
+
+
+def run_libcosim(stop):
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+
+    log_output_level(CosimLogLevel.WARNING)
+    execution = CosimExecution.from_ssp_file(str(SSP))
+    index = {s.name.decode(): s.index for s in execution.slave_infos()}
+    refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for n, i in index.items()}
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer=observer)
+    manipulator = CosimManipulator.create_override()
+    execution.add_manipulator(manipulator=manipulator)
+    changes = {int(round(t / STEP)): (rz, vz) for t, rz, vz in shake()}
+    rotor = index["rotor"]
+    base = [refs["rotor"]["base.rz"], refs["rotor"]["base.vz"]]
+    rows = []
+    for k in range(int(round(stop / STEP))):
+        if k in changes:
+            manipulator.slave_real_values(slave_index=rotor, variable_references=base, values=list(changes[k]))
+        assert execution.step(step_count=1), f"step {k}"
+        row = [(k + 1) * STEP]
+        for name in RECORDED:
+            instance, variable = name.split(".", 1)
+            row += observer.last_real_values(slave_index=index[instance], variable_references=[refs[instance][variable]])
+        rows.append(row)
+    return np.array(rows)
+
+
+@pytest.fixture(scope="module")
+def recovery_run(tmp_path_factory):
+    return run_runner(tmp_path_factory.mktemp("rig_recovery"), STOP)
+
+
+def test_libcosim_runs_the_same_recovery(recovery_run):
+    reference = run_libcosim(STOP)
+    ours = recovery_run[1:]  # row 0 is the state after initialisation
+    assert ours.shape == reference.shape
+    for column, name in enumerate(RECORDED, start=1):
+        scale = max(np.abs(reference[:, column]).max(), 1e-300)
+        # Same FMUs, same Jacobi scheme and time arithmetic (docs/SYSTEMS.md): 1e-12.
+        assert np.abs(ours[:, column] - reference[:, column]).max() <= 1e-12 * scale, name
+
+
+def test_fmpy_simulate_ssp_runs_the_run_in(tmp_path):
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+
+    ssd = read_ssd(str(SSP))
+    parameters = [Parameter(name=f"{c.name}.{p.name}", type=p.type, value=float(p.value))
+                  for c in ssd.system.elements for b in c.parameterBindings for v in b.parameterValues for p in v.parameters]
+    result = simulate_ssp(str(SSP), stop_time=0.2, step_size=STEP, parameter_set=ParameterSet(parameters=parameters))
+    ours = run_runner(tmp_path, 0.2, with_shake=False)[1:]
+    for column, name in enumerate(["rotor.nde.rz", "rotor.nde.ry"], start=1):
+        scale = np.abs(ours[:, column]).max()
+        assert scale > 5e-4  # the run-in reaches the bearing: the comparison is not of zeros
+        # The first contact amplifies rounding (fmpy's loop orders its calls differently): 1e-6.
+        assert np.abs(result[name][: len(ours)] - ours[:, column]).max() <= 1e-6 * scale, name
+
+
+def test_the_shake_starts_persistent_contact_and_the_controller_recovers(recovery_run):
+    t = recovery_run[:, 0]
+    radius = np.hypot(recovery_run[:, 1], recovery_run[:, 2])
+    state, force, attempts = recovery_run[:, 3], recovery_run[:, 4], recovery_run[:, 5]
+    recovering = t[np.argmax(state == STATES.index("recovering"))]
+    recovered = np.nonzero(state == STATES.index("recovered"))[0]
+    assert len(recovered) > 0, f"never recovered: states {sorted(set(state))}"
+    t_recovered = t[recovered[0]]
+    print(f"recovering from {recovering:.3f} s, recovered at {t_recovered:.3f} s with {force[-1]:.0f} N, attempts {attempts[-1]:.0f}")
+    # In contact between the shake and the recovery force (every 0.1 s window reaches the bearing).
+    for start in np.arange(0.35, recovering - 0.1, 0.1):
+        window = (t > start) & (t <= start + 0.1)
+        assert radius[window].max() > CLEARANCE, start
+    # Recovered at the first attempt, with a force inside the limit, and then contact-free: the
+    # orbit stays below the detection threshold over the last second.
+    assert attempts[-1] == 1 and np.all(state[recovered[0]:] == STATES.index("recovered"))
+    assert 0 < force[-1] < 1000.0
+    assert radius[t > STOP - 1.0].max() < THRESHOLD
