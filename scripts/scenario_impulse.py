@@ -126,7 +126,7 @@ def linear_pd_impulse(times, pulse, pulse_length, stations, speed=0.0, period=2.
     """The PD loop's linear response to the pulse at rest (z force, z response), by inverse FFT
     of the closed-loop receptance (rig_scenarios.pd_loop_response) times the pulse's spectrum,
     on a grid of `period` seconds (the response has decayed long before: the PD loop settles
-    to 5 % in 0.15 s) up to max_hz (there the pulse's spectrum is down to 4 % of its value at 0
+    to 5 % in about 0.24 s) up to max_hz (there the pulse's spectrum is down to 4 % of its value at 0
     and the receptance, a mass line, to 2e-3 of that at the 20 Hz swing). Returns {station: rz
     at times}."""
     if speed != 0.0:

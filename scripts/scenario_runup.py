@@ -3,7 +3,8 @@
 (target/ssp/rig_pd.ssp in libcosim) with 200 g cm of unbalance on the non-driven-end disk
 (disk4.eps = 154 um from t = 0) runs up linearly from 2 to 30 Hz. The thesis calls its run-ups
 "slow" and gives no rate; the default here is 1 Hz/s (28 s), slow against the loop's slowest
-decay (the PD loop's least damped pole has a time constant of about 0.15 s), so the orbit follows
+decay (the PD loop's least damped pole, -13.2 +- 118.9j 1/s at rest on the 40-mode model, has a
+time constant of 0.08 s: docs/rig-hinf-hard.json, pd_checks), so the orbit follows
 the synchronous steady state closely.
 
 The speed is the rotor FMU's `Omega` input, set before every 0.1 ms step to the ramp's value at
