@@ -103,6 +103,17 @@ def open_ssp(ssp_path):
     return OpenedSystem(execution, index, refs, ssp_step_seconds(ssp_path), controllers[0], ssp_path.stem)
 
 
+def ssd_parameter_set(ssp_path):
+    """The SSD's start values (ParameterBindings) as an fmpy ParameterSet: fmpy's simulate_ssp
+    applies only the parameter set it is given, not the SSD's own bindings."""
+    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+
+    ssd = read_ssd(str(ssp_path))  # validates SystemStructure.ssd against the SSP 1.0 schema
+    parameters = [Parameter(name=f"{c.name}.{p.name}", type=p.type, value=float(p.value))
+                  for c in ssd.system.elements for b in c.parameterBindings for v in b.parameterValues for p in v.parameters]
+    return ParameterSet(parameters=parameters)
+
+
 @dataclass
 class MassLossRun:
     system: str

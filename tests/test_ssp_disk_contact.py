@@ -11,12 +11,15 @@ unbalance force (648 N) exceeds the contact-free limit (535 N, docs/CONTACT_MODE
 """
 
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "scripts"))
+import rig_scenarios  # noqa: E402
 SSP = ROOT / "target" / "ssp" / "disk_contact.ssp"
 FMU = ROOT / "target" / "fmu"
 STOP = 0.2
@@ -72,14 +75,10 @@ def test_libcosim_and_the_project_runner_agree(libcosim_rows, tmp_path):
 
 def test_fmpy_simulate_ssp_agrees(libcosim_rows):
     from fmpy.ssp.simulation import simulate_ssp
-    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 
-    ssd = read_ssd(str(SSP))  # the SSP 1.0 schema check
-    # fmpy applies only the parameter set it is given: the SSD's start values are handed over.
-    parameters = [Parameter(name=f"{c.name}.{p.name}", type=p.type, value=float(p.value))
-                  for c in ssd.system.elements for b in c.parameterBindings for v in b.parameterValues for p in v.parameters]
-    assert ("rotor.disk.eps", EPS) in [(p.name, p.value) for p in parameters]
-    result = simulate_ssp(str(SSP), stop_time=STOP, step_size=STEP, parameter_set=ParameterSet(parameters=parameters))
+    parameters = rig_scenarios.ssd_parameter_set(SSP)
+    assert ("rotor.disk.eps", EPS) in [(p.name, p.value) for p in parameters.parameters]
+    result = simulate_ssp(str(SSP), stop_time=STOP, step_size=STEP, parameter_set=parameters)
     for column, name in enumerate(OUTPUTS[:2]):
         scale = np.abs(libcosim_rows[:, column]).max()
         # Identical until the first impact; after it, a contact force 1e4 times the unbalance

@@ -13,12 +13,15 @@ the same to rounding. fmpy's simulate_ssp, which takes no time-varying inputs, r
 
 import math
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "scripts"))
+import rig_scenarios  # noqa: E402
 SSP = ROOT / "target" / "ssp" / "rig_recovery.ssp"
 RUNNER = ROOT / "target" / "release" / "rotorfmu"
 STEP = 1e-4
@@ -50,15 +53,11 @@ def run_runner(tmp_path, stop, with_shake=True):
 
 
 def run_libcosim(stop):
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
 
-    log_output_level(CosimLogLevel.WARNING)
-    execution = CosimExecution.from_ssp_file(str(SSP))
-    index = {s.name.decode(): s.index for s in execution.slave_infos()}
-    refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for n, i in index.items()}
+    opened = rig_scenarios.open_ssp(SSP)
+    execution, index, refs = opened.execution, opened.index, opened.refs
     observer = CosimObserver.create_last_value()
     execution.add_observer(observer=observer)
     manipulator = CosimManipulator.create_override()
@@ -96,12 +95,8 @@ def test_libcosim_runs_the_same_recovery(recovery_run):
 
 def test_fmpy_simulate_ssp_runs_the_run_in(tmp_path):
     from fmpy.ssp.simulation import simulate_ssp
-    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 
-    ssd = read_ssd(str(SSP))
-    parameters = [Parameter(name=f"{c.name}.{p.name}", type=p.type, value=float(p.value))
-                  for c in ssd.system.elements for b in c.parameterBindings for v in b.parameterValues for p in v.parameters]
-    result = simulate_ssp(str(SSP), stop_time=0.2, step_size=STEP, parameter_set=ParameterSet(parameters=parameters))
+    result = simulate_ssp(str(SSP), stop_time=0.2, step_size=STEP, parameter_set=rig_scenarios.ssd_parameter_set(SSP))
     ours = run_runner(tmp_path, 0.2, with_shake=False)[1:]
     for column, name in enumerate(["rotor.nde.rz", "rotor.nde.ry"], start=1):
         scale = np.abs(ours[:, column]).max()
