@@ -1,32 +1,48 @@
-//! Simulated seconds per wall-clock second of target/ssp/rig_pd.ssp (scripts/build-fmus) through
+//! Simulated seconds per wall-clock second of the standard systems (scripts/build-fmus) through
 //! `rotorfmu simulate` and through libcosim (libcosimpy from the repository's .venv) in the same
 //! run, and their ratio: the whole run (unpacking, loading, initialization) and the stepping
-//! alone. Ours writes the CSV of the 16 connected outputs every step, libcosim records nothing.
+//! alone. Ours writes a CSV of the connected outputs every step, libcosim records nothing.
 //!
-//! `cargo bench -p rotorfmu --bench simulate` (DURATION=5 by default, in simulated seconds).
+//! - `rig_pd.ssp`: the rig with PD control after a 100 N, 15 ms push at the non-driven end
+//!   (no contact).
+//! - `rig_recovery.ssp`: the rig with its node-15 auxiliary bearing, PD and contact recovery,
+//!   thrown into persistent contact by the housing shake of tests/test_ssp_recovery.py (one
+//!   period of 0.4 mm at 20 Hz from 0.25 s, on a 1 ms grid): contact active from 0.25 s until the
+//!   recovery ends it at about 2.1 s.
+//!
+//! `cargo bench -p rotorfmu --bench simulate` (DURATION=5 by default, in simulated seconds;
+//! SYSTEMS=rig_pd,rig_recovery by default).
 
 use std::path::PathBuf;
 use std::process::Command;
 use std::time::Instant;
 
+/// Runs the SSP for `duration` with input changes `[(time, instance, variable, value)]` given
+/// as JSON in argv[3], set by the override manipulator before the step that starts at `time`.
 const LIBCOSIM_RUN: &str = r#"
-import sys, time
+import json, sys, time
 from libcosimpy.CosimExecution import CosimExecution
 from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 from libcosimpy.CosimManipulator import CosimManipulator
 log_output_level(CosimLogLevel.ERROR)
-ssp, duration = sys.argv[1], float(sys.argv[2])
+ssp, duration, changes = sys.argv[1], float(sys.argv[2]), json.loads(sys.argv[3])
 start = time.perf_counter()
 execution = CosimExecution.from_ssp_file(ssp)
 index = {s.name.decode(): s.index for s in execution.slave_infos()}
-force = {v.name.decode(): v.reference for v in execution.slave_variables(index["rotor"])}["nde.Fz"]
+refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for n, i in index.items()}
 manipulator = CosimManipulator.create_override()
 execution.add_manipulator(manipulator=manipulator)
-manipulator.slave_real_values(slave_index=index["rotor"], variable_references=[force], values=[100.0])
+at = {}
+for t, instance, variable, value in changes:
+    at.setdefault(int(round(t / 1e-4)), []).append((instance, variable, value))
 stepping = time.perf_counter()
-assert execution.step(step_count=150)
-manipulator.slave_real_values(slave_index=index["rotor"], variable_references=[force], values=[0.0])
-assert execution.step(step_count=int(round(duration / 1e-4)) - 150)
+done, steps = 0, int(round(duration / 1e-4))
+for k in sorted(at) + [steps]:
+    if k > done:
+        assert execution.step(step_count=k - done)
+        done = k
+    for instance, variable, value in at.get(k, []):
+        manipulator.slave_real_values(slave_index=index[instance], variable_references=[refs[instance][variable]], values=[value])
 end = time.perf_counter()
 print(end - start, end - stepping)
 "#;
@@ -36,21 +52,40 @@ fn best_of<F: FnMut() -> (f64, f64)>(runs: usize, mut f: F) -> (f64, f64) {
     (0..runs).map(|_| f()).fold((f64::INFINITY, f64::INFINITY), |(a, b), (x, y)| (a.min(x), b.min(y)))
 }
 
-fn main() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
-    let ssp = root.join("target/ssp/rig_pd.ssp");
-    assert!(ssp.exists(), "{} not built: run scripts/build-fmus", ssp.display());
-    let duration: f64 = std::env::var("DURATION").ok().and_then(|d| d.parse().ok()).unwrap_or(5.0);
-    let out = std::env::temp_dir().join(format!("rotorfmu-bench-simulate-{}.csv", std::process::id()));
+/// Input changes of each system's scenario: (time, instance, variable, value).
+fn scenario(system: &str) -> Vec<(f64, &'static str, &'static str, f64)> {
+    match system {
+        "rig_pd" => vec![(0.0, "rotor", "nde.Fz", 100.0), (0.015, "rotor", "nde.Fz", 0.0)],
+        "rig_recovery" => {
+            let w = 2.0 * std::f64::consts::PI * 20.0;
+            (0..=50)
+                .flat_map(|k| {
+                    let s = k as f64 * 1e-3;
+                    let on = k < 50;
+                    let t = 0.25 + s;
+                    let (rz, vz) = if on { (0.4e-3 * (w * s).sin(), 0.4e-3 * w * (w * s).cos()) } else { (0.0, 0.0) };
+                    [(t, "rotor", "base.rz", rz), (t, "rotor", "base.vz", vz)]
+                })
+                .collect()
+        }
+        other => panic!("no bench scenario for system {other} (rig_pd, rig_recovery)"),
+    }
+}
 
+fn bench(root: &std::path::Path, system: &str, duration: f64) {
+    let ssp = root.join(format!("target/ssp/{system}.ssp"));
+    assert!(ssp.exists(), "{} not built: run scripts/build-fmus", ssp.display());
+    let changes = scenario(system);
+    let out = std::env::temp_dir().join(format!("rotorfmu-bench-simulate-{}.csv", std::process::id()));
     // Whole process; the stepping (initialization on) is what `simulate` reports on stderr.
     let (ours_total, ours_stepping) = best_of(3, || {
         let start = Instant::now();
-        let o = Command::new(env!("CARGO_BIN_EXE_rotorfmu"))
-            .args(["simulate", ssp.to_str().unwrap(), "--stop", &duration.to_string(), "--out", out.to_str().unwrap()])
-            .args(["--change", "0:rotor.nde.Fz=100", "--change", "0.015:rotor.nde.Fz=0"])
-            .output()
-            .unwrap();
+        let mut command = Command::new(env!("CARGO_BIN_EXE_rotorfmu"));
+        command.args(["simulate", ssp.to_str().unwrap(), "--stop", &duration.to_string(), "--out", out.to_str().unwrap()]);
+        for (t, instance, variable, value) in &changes {
+            command.args(["--change", &format!("{t}:{instance}.{variable}={value:?}")]);
+        }
+        let o = command.output().unwrap();
         let total = start.elapsed().as_secs_f64();
         let stderr = String::from_utf8_lossy(&o.stderr);
         assert!(o.status.success(), "{stderr}");
@@ -59,25 +94,35 @@ fn main() {
     });
     let _ = std::fs::remove_file(&out);
     let python = root.join(".venv/bin/python");
+    let json = serde_json::to_string(&changes.iter().map(|(t, i, v, x)| serde_json::json!([t, i, v, x])).collect::<Vec<_>>()).unwrap();
     let (theirs_total, theirs_stepping) = best_of(3, || {
-        let o = Command::new(&python).args(["-c", LIBCOSIM_RUN, ssp.to_str().unwrap(), &duration.to_string()]).output().unwrap();
+        let o = Command::new(&python).args(["-c", LIBCOSIM_RUN, ssp.to_str().unwrap(), &duration.to_string(), &json]).output().unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let times: Vec<f64> = String::from_utf8_lossy(&o.stdout).split_whitespace().map(|t| t.parse().unwrap()).collect();
         (times[0], times[1])
     });
     let steps = duration / 1e-4;
-    println!("rig_pd.ssp, {duration} s at 0.1 ms, best of 3 runs each; real-time factor of the whole run (set-up included) and of the stepping alone:");
+    println!("{system}.ssp, {duration} s at 0.1 ms, best of 3 runs each; real-time factor of the whole run (set-up included) and of the stepping alone:");
     println!(
-        "  rotorfmu simulate (CSV of 16 outputs every step): {:.1}x whole ({ours_total:.3} s), stepping {:.1}x ({:.2} us per step)",
+        "  rotorfmu simulate (CSV of the connected outputs every step): {:.1}x whole ({ours_total:.3} s), stepping {:.1}x ({:.2} us per step)",
         duration / ours_total,
         duration / ours_stepping,
         ours_stepping / steps * 1e6
     );
     println!(
-        "  libcosim 0.0.6 (no recording):                    {:.1}x whole ({theirs_total:.3} s), stepping {:.1}x ({:.2} us per step)",
+        "  libcosim 0.0.6 (no recording):                               {:.1}x whole ({theirs_total:.3} s), stepping {:.1}x ({:.2} us per step)",
         duration / theirs_total,
         duration / theirs_stepping,
         theirs_stepping / steps * 1e6
     );
     println!("  ratio rotorfmu / libcosim: {:.1} whole, {:.1} stepping", theirs_total / ours_total, theirs_stepping / ours_stepping);
+}
+
+fn main() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let duration: f64 = std::env::var("DURATION").ok().and_then(|d| d.parse().ok()).unwrap_or(5.0);
+    let systems = std::env::var("SYSTEMS").unwrap_or_else(|_| "rig_pd,rig_recovery".into());
+    for system in systems.split(',') {
+        bench(&root, system, duration);
+    }
 }
