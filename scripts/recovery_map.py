@@ -1,0 +1,373 @@
+#!/usr/bin/env python3
+"""Recovery map of thesis Figure 5.11 (thesis 5.3.3): which synchronous force F_r, by amplitude
+and phase, brings the PD-controlled flexible rig out of a stable contact mode at the non-driven-end
+auxiliary bearing (node 15) at Omega = 151 rad/s, with F_r applied (a) at the contact node 15
+(station `nde`) or (b) through the non-driven-end magnetic bearing, node 12 (station `amb_nde`).
+
+One simulation per grid point (amplitude x phase x station), as in the thesis:
+
+  t = 0            the rig (target/fmu/rig_contact_rotor.fmu, two amb.fmu, the PD controller
+                   rig_pd.fmu, wired as scripts/sweep.py's unbalance_point), eps = 0.4 mm on disk4
+                   (phase 0), starts centred; the orbit is just inside the clearance
+  t = 0.25 s       one period of base shake, 0.4 mm, 20 Hz along z (RIG_SCENARIOS["rig151"] of
+                   scripts/scenario_recovery.py): contact at node 15, a periodic contact mode
+  0.75 s .. 1 s    the amplitude of F_r ramps linearly from 0 to |F_r|, then is held
+  1.5 s .. 1.75 s  the motion is assessed: `recovered` if the rotor never touches the auxiliary
+                   bearing in the window, else `contact` (one auxiliary bearing in the model, so the
+                   thesis's "new contact at other nodes" classes cannot occur)
+
+Phase convention (what the columns `phase` mean): the master adds to the rotor's force input at
+the chosen station the station-frame force
+
+    F_z + j F_y = A(t) e^{j (phi + Omega h / 2 + phase)},
+
+phi being the rotor FMU's `phi` output at the start of the step (the force is held over the step
+of h = 1/8192 s, so phi is advanced to the middle of the hold, as the recovery controller does,
+docs/RECOVERY.md). `phase` is thus the angle of F_r in the rotating frame, measured from the rotor
+angle phi, i.e. from the unbalance of disk4 (eps_phase = 0): its force is m eps Omega^2 e^{j phi}
+(docs/ROTOR.md). The thesis quotes angle(F_r) relative to the disturbance F_d; in our model
+F_d = (H_15,14 / H_15,15) F_u is at angle(F_d) = -0.017 rad from the unbalance at 151 rad/s
+(computed by `prediction()` from the receptances of configs/rig-pd.toml), so the two references
+differ by that much. A test checks the convention against the receptances
+(tests/test_recovery_map.py).
+
+Prediction (thesis (5.10), (5.11a)): F_r = -F_d at node 15, F_r = -H_r F_d through node 12, i.e.
+phase = angle(F_d) + pi and angle(F_d) + angle(H_r) + pi; amplitudes |F_d| and |H_r| |F_d|.
+
+    .venv/bin/python scripts/recovery_map.py [--grid NA NP] [--duration 1.75] [--workers 2]
+        [--stations nde amb_nde] [--out target/recovery_map]
+
+writes recovery_map.csv and recovery_map.png (Fig. 5.11 style: one panel per station, amplitude
+over phase, a marker per class) and prints the optimum found vs predicted. The sweep runs through
+scripts/sweep.py (a local Dask cluster, retries, one row per point); `recovery_point` and
+`recovery_grid` are also usable as its plug-ins:
+
+    .venv/bin/python scripts/sweep.py --point-function recovery_map:recovery_point \
+        --points-function recovery_map:recovery_grid --grid 12 16 --duration 1.75
+"""
+
+import argparse
+import cmath
+import math
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import sweep  # noqa: E402  (the engine: FMU instances per worker, Dask run, CSV)
+
+ROOT = Path(__file__).resolve().parent.parent
+STEP = sweep.STEP
+OMEGA = 151.0
+EPS_DISK4 = 0.4e-3
+DISK4_MASS = 12.95  # configs/rig-contact.toml, disk4 [kg]
+SHAKE = (0.25, 0.4e-3, 20.0)  # t0 [s], amplitude [m], frequency [Hz]: RIG_SCENARIOS["rig151"]
+# The thesis's timing (5.3.3); a point may override any of these (the test shortens them).
+SCHEDULE = {"t_ramp0": 0.75, "t_ramp1": 1.0, "t_eval0": 1.5, "t_eval1": 1.75}
+STATIONS = {"nde": "node 15 (contact node)", "amb_nde": "node 12 (magnetic bearing)"}
+CLASSES = ("recovered", "contact")
+RESULT_COLUMNS = ["contact_fraction_eval", "recovered", "peak_nde_eval", "contact_fraction_before_ramp"]
+
+
+def station_force(amplitude, phase, phi, omega=OMEGA, step=STEP):
+    """(F_z, F_y) of F_r = amplitude e^{j phase} in the rotating frame, held over one step that
+    starts at rotor angle phi: rotated to the middle of the hold (see the module docstring)."""
+    angle = phi + 0.5 * omega * step + phase
+    return amplitude * math.cos(angle), amplitude * math.sin(angle)
+
+
+def ramp(t, t0, t1):
+    """0 before t0, 1 after t1, linear between."""
+    if t <= t0:
+        return 0.0
+    if t >= t1:
+        return 1.0
+    return (t - t0) / (t1 - t0)
+
+
+def simulate(params, duration, record=None):
+    """One run of the rig with F_r. params: amplitude [N], phase [rad], station ('nde' or
+    'amb_nde'); optional Omega, eps (on disk4), shake (t0, amplitude, frequency; None for none)
+    and the SCHEDULE keys. `record`: a dict that receives t, nde.rz, nde.ry, phi, in_contact at
+    every step (for the tests). Returns the RESULT_COLUMNS."""
+    from fmpy.fmi1 import FMICallException
+
+    station = params["station"]
+    # disk4 (node 14, not a map station): the convention check against the FMU's own unbalance.
+    if station not in STATIONS and station != "disk4":
+        raise ValueError(f"station {station!r}: expected one of {sorted(STATIONS)} (or disk4)")
+    amplitude, phase = float(params["amplitude"]), float(params["phase"])
+    omega = float(params.get("Omega", OMEGA))
+    eps = float(params.get("eps", EPS_DISK4))
+    shake = params.get("shake", SHAKE)
+    sched = {k: float(params.get(k, v)) for k, v in SCHEDULE.items()}
+    if not sched["t_ramp0"] <= sched["t_ramp1"] <= sched["t_eval0"] < sched["t_eval1"]:
+        raise ValueError(f"schedule {sched}: need t_ramp0 <= t_ramp1 <= t_eval0 < t_eval1")
+    if duration + 0.5 * STEP < sched["t_eval1"]:
+        raise ValueError(f"duration {duration} s ends before the assessment window ends (t_eval1 = {sched['t_eval1']} s)")
+
+    instances = []
+    initialized = False
+    try:
+        rotor, rr = sweep._instance("rig_contact_rotor", "rotor")
+        instances.append(rotor)
+        ambs = {}
+        for bearing in sweep.BEARINGS:
+            ambs[bearing] = sweep._instance("amb", bearing)
+            instances.append(ambs[bearing][0])
+        pd, pr = sweep._instance("rig_pd", "pd")
+        instances.append(pd)
+        for slave in instances:
+            slave.setupExperiment(startTime=0.0)
+        for amb, ar in ambs.values():
+            amb.setReal([ar["i_g"]], [0.0])  # no gravity in the rotor model (as sweep.py)
+        rotor.setReal([rr["Omega"], rr["disk4.eps"], rr["disk4.eps_phase"]], [omega, eps, 0.0])
+        for slave in instances:
+            slave.enterInitializationMode()
+        for slave in instances:
+            slave.exitInitializationMode()
+        initialized = True
+
+        sensors = [f"{s}.r{a}" for s in sweep.BEARINGS.values() for a in "zy"]
+        journals = [f"{b}.r{a}" for b in sweep.BEARINGS for a in "zy"]
+        rotor_out = [rr[n] for n in sensors + journals + ["nde.rz", "nde.ry", "phi"]]
+        contact_ref = [rr["nde.in_contact"]]
+        bearing_in = {b: [rr[f"{b}.Fz"], rr[f"{b}.Fy"]] for b in sweep.BEARINGS}
+        nde_in = [rr["nde.Fz"], rr["nde.Fy"]]
+        disk4_in = [rr["disk4.Fz"], rr["disk4.Fy"]]
+        base_in = [rr["base.rz"], rr["base.vz"]]
+        pd_in = [pr[n] for n in sensors]
+        pd_out = [pr[f"{b}.i_{a}"] for b in sweep.BEARINGS for a in "zy"]
+        amb_in = {b: [ar[n] for n in ("rz", "ry", "i_z", "i_y")] for b, (amb, ar) in ambs.items()}
+        amb_out = {b: [ar["Fz"], ar["Fy"]] for b, (amb, ar) in ambs.items()}
+
+        n_eval = n_eval_contact = n_before = n_before_contact = 0
+        peak_eval = 0.0
+        for k in range(int(round(duration / STEP))):
+            t = k * STEP
+            y = rotor.getReal(rotor_out)
+            in_contact = bool(rotor.getBoolean(contact_ref)[0])
+            if record is not None:
+                for key, v in zip(("t", "nde.rz", "nde.ry", "phi", "in_contact"), (t, y[8], y[9], y[10], in_contact)):
+                    record.setdefault(key, []).append(v)
+            # Classification on the state at the communication point t (the step's start).
+            if sched["t_eval0"] <= t < sched["t_eval1"]:
+                n_eval += 1
+                n_eval_contact += in_contact
+                peak_eval = max(peak_eval, math.hypot(y[8], y[9]))
+            elif sched["t_ramp0"] - 0.25 <= t < sched["t_ramp0"]:
+                n_before += 1
+                n_before_contact += in_contact
+            if shake is not None:
+                t0, amp, freq = shake
+                s, w = t - t0, 2.0 * math.pi * freq
+                on = 0.0 <= s <= 1.0 / freq
+                rotor.setReal(base_in, [amp * math.sin(w * s) if on else 0.0, amp * w * math.cos(w * s) if on else 0.0])
+            fz, fy = station_force(amplitude * ramp(t, sched["t_ramp0"], sched["t_ramp1"]), phase, y[10], omega)
+            currents = pd.getReal(pd_out)
+            for j, bearing in enumerate(sweep.BEARINGS):
+                amb, _ = ambs[bearing]
+                f = amb.getReal(amb_out[bearing])
+                if bearing == station:
+                    f = [f[0] + fz, f[1] + fy]
+                rotor.setReal(bearing_in[bearing], f)
+                amb.setReal(amb_in[bearing], [y[4 + 2 * j], y[5 + 2 * j], currents[2 * j], currents[2 * j + 1]])
+            rotor.setReal(nde_in, [fz, fy] if station == "nde" else [0.0, 0.0])
+            if station == "disk4":
+                rotor.setReal(disk4_in, [fz, fy])
+            pd.setReal(pd_in, y[0:4])
+            for slave in instances:
+                slave.doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
+        fraction = n_eval_contact / n_eval
+        return {
+            "contact_fraction_eval": fraction,
+            "recovered": 1.0 if n_eval_contact == 0 else 0.0,
+            "peak_nde_eval": peak_eval,
+            "contact_fraction_before_ramp": n_before_contact / max(n_before, 1),
+        }
+    except FMICallException as e:
+        raise sweep.PointFailed(f"point {params.get('index')}: {e}") from None
+    finally:
+        for slave in instances:
+            if initialized:
+                try:
+                    slave.terminate()
+                except FMICallException:
+                    pass
+            slave.freeInstance()
+
+
+def recovery_point(params, duration):
+    """The sweep.py plug-in: f(params, duration) -> dict of floats."""
+    return simulate(params, duration)
+
+
+def grid(n_amp, n_phase, stations=tuple(STATIONS), amp_max=None, schedule=None):
+    """n_amp amplitudes evenly spaced in (0, amp_max[station]] x n_phase phases in [0, 2 pi) per
+    station. Default amp_max: 2.5 |F_d| at node 15 and 2.5 |H_r| |F_d| through node 12 (the
+    predicted minimum force times 2.5)."""
+    pred = prediction()
+    points = []
+    for station in stations:
+        top = (amp_max or {}).get(station, 2.5 * pred[station]["amplitude"])
+        for i in range(n_amp):
+            for j in range(n_phase):
+                p = {"index": len(points), "station": station, "amplitude": top * (i + 1) / n_amp,
+                     "phase": 2.0 * math.pi * j / n_phase}
+                p.update(schedule or {})
+                points.append(p)
+    return points
+
+
+def recovery_grid(args):
+    """The sweep.py plug-in for --points-function (its --grid NA NP)."""
+    na, nphase = args.grid or (12, 16)
+    return grid(na, nphase)
+
+
+def forward_receptance(source, target, omega=OMEGA, config=ROOT / "configs" / "rig-pd.toml"):
+    """Rotating-frame receptance [m/N] from a forward synchronous force at station `source` to the
+    displacement at `target`, from `rotorfmu frf` on the PD-equivalent rig (continuous bearings
+    k = 1 MN/m, d = 3500 Ns/m): for the isotropic rotor the forward receptance is
+    H_zz + j H_yz of a z force (the y force is the z force turned by 90 deg), as
+    rotorsim::unbalance::forward_receptance."""
+    exe = ROOT / "target" / "release" / "rotorfmu"
+    f = omega / (2.0 * math.pi)
+    done = subprocess.run([str(exe), "frf", str(config), "--from", source, "--to", target, "--speed", repr(omega),
+                           "--freqs", f"{f!r}:{f!r}:1"], capture_output=True, text=True)
+    if done.returncode != 0:
+        raise RuntimeError(f"rotorfmu frf --from {source} --to {target}: {done.stderr.strip()}")
+    row = dict(zip(*[line.split(",") for line in done.stdout.strip().splitlines()[:2]]))
+    h_zz = complex(float(row["re_zz"]), float(row["im_zz"]))
+    h_yz = complex(float(row["re_yz"]), float(row["im_yz"]))
+    return h_zz + 1j * h_yz
+
+
+_PREDICTION = {}
+
+
+def prediction(omega=OMEGA, eps=EPS_DISK4):
+    """Optimal F_r of (5.10) in this model: F_d = (H_15,14 / H_15,15) F_u, F_u = m eps Omega^2
+    at angle 0; node 15: F_r = -F_d; node 12: F_r = -H_r F_d, H_r = H_15,15 / H_15,12."""
+    key = (omega, eps)
+    if key not in _PREDICTION:
+        h_aa = forward_receptance("nde", "nde", omega)
+        h_am = forward_receptance("amb_nde", "nde", omega)
+        h_au = forward_receptance("disk4", "nde", omega)
+        f_u = DISK4_MASS * eps * omega ** 2
+        f_d = h_au / h_aa * f_u
+        h_r = h_aa / h_am
+        _PREDICTION[key] = {
+            "F_u": f_u, "F_d": f_d, "H_r": h_r, "H_15_15": h_aa, "H_15_12": h_am,
+            "nde": {"amplitude": abs(f_d), "phase": cmath.phase(-f_d) % (2 * math.pi)},
+            "amb_nde": {"amplitude": abs(h_r * f_d), "phase": cmath.phase(-h_r * f_d) % (2 * math.pi)},
+        }
+    return _PREDICTION[key]
+
+
+THESIS = {"nde": {"phase": math.pi, "note": "|F_r| = |F_d|, angle pi"},
+          "amb_nde": {"phase": 3.61, "note": "(5.11a) 3.61 rad, 3-4 times the node-15 minimum force"}}
+
+
+def optimum(rows, station):
+    """The map's optimum: the smallest amplitude that recovers, and the circular mean of the
+    recovering phases at that amplitude and the next one up (the centre of the recovery region)."""
+    ok = [r for r in rows if r["station"] == station and r.get("status", "ok") == "ok"]
+    rec = [r for r in ok if r["recovered"] == 1.0]
+    if not rec:
+        return None
+    a_min = min(r["amplitude"] for r in rec)
+    amps = sorted({r["amplitude"] for r in ok})
+    near = [a for a in amps if a >= a_min][:2]
+    sel = [r for r in rec if r["amplitude"] in near]
+    mean = cmath.phase(sum(cmath.exp(1j * r["phase"]) for r in sel)) % (2 * math.pi)
+    phases_at_min = sorted(r["phase"] for r in rec if r["amplitude"] == a_min)
+    return {"min_amplitude": a_min, "phase": mean, "phases_at_min": phases_at_min, "n_recovered": len(rec), "n": len(ok)}
+
+
+def plot(rows, path, pred):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    stations = [s for s in STATIONS if any(r["station"] == s for r in rows)]
+    fig, axes = plt.subplots(len(stations), 1, figsize=(6.4, 3.3 * len(stations)), squeeze=False)
+    for ax, station in zip(axes[:, 0], stations):
+        ok = [r for r in rows if r["station"] == station and r.get("status", "ok") == "ok"]
+        for cls, marker, label in [(0.0, "s", "contact unchanged"), (1.0, "o", "recovered (contact-free)")]:
+            pts = [r for r in ok if r["recovered"] == cls]
+            ax.scatter([r["phase"] / math.pi for r in pts], [r["amplitude"] for r in pts], marker=marker,
+                       s=22, facecolors="k" if cls == 0.0 else "none", edgecolors="k", label=label)
+        bad = [r for r in rows if r["station"] == station and r.get("status", "ok") != "ok"]
+        if bad:
+            ax.scatter([r["phase"] / math.pi for r in bad], [r["amplitude"] for r in bad], marker="x", c="r", label="failed run")
+        p = pred[station]
+        ax.plot([p["phase"] / math.pi], [p["amplitude"]], "r*", ms=13, label="prediction (5.10), this model")
+        ax.axvline(THESIS[station]["phase"] / math.pi, color="b", ls="--", lw=0.9, label="thesis optimal phase")
+        ax.set_xlim(-0.05, 2.0)
+        ax.set_xlabel("angle(F_r) from the unbalance [pi rad]")
+        ax.set_ylabel("|F_r| [N]")
+        ax.set_title(f"F_r at {STATIONS[station]}", fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    fig.suptitle(f"Recovery map, rig PD, Omega = {OMEGA:g} rad/s (thesis Fig. 5.11)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--grid", type=int, nargs=2, default=(12, 16), metavar=("NA", "NP"), help="amplitudes x phases per station")
+    ap.add_argument("--duration", type=float, default=SCHEDULE["t_eval1"], help="simulated seconds per point")
+    ap.add_argument("--stations", nargs="+", default=list(STATIONS), choices=list(STATIONS))
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--retries", type=int, default=2)
+    ap.add_argument("--scheduler", help="a running Dask scheduler (default: a local cluster)")
+    ap.add_argument("--out", default=str(ROOT / "target" / "recovery_map"))
+    ap.add_argument("--no-progress", action="store_true")
+    args = ap.parse_args(argv)
+    if args.duration < SCHEDULE["t_eval1"]:
+        ap.error(f"--duration {args.duration}: must reach the end of the assessment window, {SCHEDULE['t_eval1']} s")
+    pred = prediction()
+    points = grid(*args.grid, stations=args.stations)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(Path(__file__).resolve().parent), os.environ.get("PYTHONPATH")]))
+    client, cluster = sweep.make_client(args.scheduler, args.workers)
+    if cluster is None:
+        client.upload_file(str(Path(sweep.__file__)))
+        client.upload_file(__file__)
+    try:
+        start = time.perf_counter()
+        rows = sweep.run_sweep(recovery_point, points, args.duration, client, args.retries, not args.no_progress)
+        wall = time.perf_counter() - start
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    sweep.write_csv(rows, out / "recovery_map.csv")
+    plot(rows, out / "recovery_map.png", pred)
+    failed = [r for r in rows if r["status"] != "ok"]
+    print(f"{len(rows)} points of {args.duration} s in {wall:.0f} s wall clock; {len(failed)} failed; wrote "
+          f"{out / 'recovery_map.csv'} and {out / 'recovery_map.png'}")
+    print(f"model: F_u = {pred['F_u']:.1f} N, F_d = {abs(pred['F_d']):.1f} N at {cmath.phase(pred['F_d']):+.3f} rad, "
+          f"H_r = {abs(pred['H_r']):.3f} e^j{cmath.phase(pred['H_r']):.3f}")
+    for station in args.stations:
+        o = optimum(rows, station)
+        p = pred[station]
+        found = (f"smallest recovering |F_r| = {o['min_amplitude']:.1f} N at phases {[round(x, 2) for x in o['phases_at_min']]}, "
+                 f"centre of the recovering phases {o['phase']:.2f} rad ({o['n_recovered']}/{o['n']} recover)") if o else "no point recovers"
+        print(f"{station}: {found}; predicted |F_r| = {p['amplitude']:.1f} N at {p['phase']:.2f} rad; thesis {THESIS[station]['note']}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    # Run as the module `recovery_map`, not `__main__`, so that the workers unpickle the point
+    # function by reference to an importable module (as sweep.py does).
+    import recovery_map
+
+    sys.exit(recovery_map.main())
