@@ -67,8 +67,14 @@ SHAKE = (0.25, 0.4e-3, 20.0)  # t0 [s], amplitude [m], frequency [Hz]: RIG_SCENA
 # The thesis's timing (5.3.3); a point may override any of these (the test shortens them).
 SCHEDULE = {"t_ramp0": 0.75, "t_ramp1": 1.0, "t_eval0": 1.5, "t_eval1": 1.75}
 STATIONS = {"nde": "node 15 (contact node)", "amb_nde": "node 12 (magnetic bearing)"}
-CLASSES = ("recovered", "contact")
-RESULT_COLUMNS = ["contact_fraction_eval", "recovered", "peak_nde_eval", "contact_fraction_before_ramp"]
+AMB_AIR_GAP = 1.2e-3  # s0 of configs/thesis-amb.toml [m]
+# outcome: recovered (no contact in the assessment window), contact (contact in it), air_gap (the
+# journal reached the magnetic bearing's air gap at node 12 or 4, where the AMB FMU refuses the
+# step: the rotor would touch the magnet, which the thesis's rig protects with its auxiliary
+# bearings; the analogue of the thesis's "additional contact at other auxiliary bearings").
+CLASSES = ("recovered", "contact", "air_gap")
+RESULT_COLUMNS = ["outcome", "recovered", "contact_fraction_eval", "peak_nde_eval", "contact_fraction_before_ramp",
+                  "t_air_gap"]
 
 
 def station_force(amplitude, phase, phi, omega=OMEGA, step=STEP):
@@ -145,6 +151,7 @@ def simulate(params, duration, record=None):
 
         n_eval = n_eval_contact = n_before = n_before_contact = 0
         peak_eval = 0.0
+        t_air_gap = -1.0
         for k in range(int(round(duration / STEP))):
             t = k * STEP
             y = rotor.getReal(rotor_out)
@@ -178,12 +185,23 @@ def simulate(params, duration, record=None):
             if station == "disk4":
                 rotor.setReal(disk4_in, [fz, fy])
             pd.setReal(pd_in, y[0:4])
-            for slave in instances:
-                slave.doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
-        fraction = n_eval_contact / n_eval
+            try:
+                for slave in instances:
+                    slave.doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
+            except FMICallException:
+                # The AMB FMU discards a step whose journal displacement reaches its air gap (its
+                # log names it); anything else is a failed point.
+                if max(math.hypot(y[4], y[5]), math.hypot(y[6], y[7])) < 0.9 * AMB_AIR_GAP:
+                    raise
+                t_air_gap = t
+                break
+        air_gap = t_air_gap >= 0.0
+        recovered = not air_gap and n_eval_contact == 0
         return {
-            "contact_fraction_eval": fraction,
-            "recovered": 1.0 if n_eval_contact == 0 else 0.0,
+            "outcome": "air_gap" if air_gap else ("recovered" if recovered else "contact"),
+            "recovered": 1.0 if recovered else 0.0,
+            "contact_fraction_eval": n_eval_contact / max(n_eval, 1),
+            "t_air_gap": t_air_gap,
             "peak_nde_eval": peak_eval,
             "contact_fraction_before_ramp": n_before_contact / max(n_before, 1),
         }
@@ -206,12 +224,12 @@ def recovery_point(params, duration):
 
 def grid(n_amp, n_phase, stations=tuple(STATIONS), amp_max=None, schedule=None):
     """n_amp amplitudes evenly spaced in (0, amp_max[station]] x n_phase phases in [0, 2 pi) per
-    station. Default amp_max: 2.5 |F_d| at node 15 and 2.5 |H_r| |F_d| through node 12 (the
-    predicted minimum force times 2.5)."""
+    station. Default amp_max: 2.2 |F_d| at node 15 and 2.2 |H_r| |F_d| through node 12 (the
+    predicted optimal force times 2.2)."""
     pred = prediction()
     points = []
     for station in stations:
-        top = (amp_max or {}).get(station, 2.5 * pred[station]["amplitude"])
+        top = (amp_max or {}).get(station, 2.2 * pred[station]["amplitude"])
         for i in range(n_amp):
             for j in range(n_phase):
                 p = {"index": len(points), "station": station, "amplitude": top * (i + 1) / n_amp,
@@ -271,20 +289,36 @@ THESIS = {"nde": {"phase": math.pi, "note": "|F_r| = |F_d|, angle pi"},
           "amb_nde": {"phase": 3.61, "note": "(5.11a) 3.61 rad, 3-4 times the node-15 minimum force"}}
 
 
-def optimum(rows, station):
-    """The map's optimum: the smallest amplitude that recovers, and the circular mean of the
-    recovering phases at that amplitude and the next one up (the centre of the recovery region)."""
+def optimum(rows, station, near_amplitude=None):
+    """The map's optimum: the smallest amplitude that recovers (with the recovering phases at it)
+    and the centre of the recovery region in the complex F_r plane, the centroid of the
+    recovering grid points F_r = A e^{j phase} weighted by A (the polar grid's area element), so
+    that a round region centred on -F_d (thesis (5.7): recovery where |F_d + F_r| < F_dmin) gives
+    back -F_d. `near_amplitude`: also the circular mean of the recovering phases in the grid's
+    amplitude row nearest to it (the phase of the region's middle at the predicted |F_r|)."""
     ok = [r for r in rows if r["station"] == station and r.get("status", "ok") == "ok"]
     rec = [r for r in ok if r["recovered"] == 1.0]
     if not rec:
         return None
     a_min = min(r["amplitude"] for r in rec)
-    amps = sorted({r["amplitude"] for r in ok})
-    near = [a for a in amps if a >= a_min][:2]
-    sel = [r for r in rec if r["amplitude"] in near]
-    mean = cmath.phase(sum(cmath.exp(1j * r["phase"]) for r in sel)) % (2 * math.pi)
-    phases_at_min = sorted(r["phase"] for r in rec if r["amplitude"] == a_min)
-    return {"min_amplitude": a_min, "phase": mean, "phases_at_min": phases_at_min, "n_recovered": len(rec), "n": len(ok)}
+    below = [a for a in {r["amplitude"] for r in ok} if a < a_min]
+    weights = [r["amplitude"] for r in rec]
+    centre = sum(w * w * cmath.exp(1j * r["phase"]) for w, r in zip(weights, rec)) / sum(weights)
+    return {"min_amplitude": a_min, "max_failing_below": max(below) if below else 0.0,
+            "phases_at_min": sorted(r["phase"] for r in rec if r["amplitude"] == a_min),
+            "centre": centre, "n_recovered": len(rec), "n": len(ok),
+            "n_air_gap": sum(r.get("outcome") == "air_gap" for r in ok), **row_centre(rec, ok, near_amplitude)}
+
+
+def row_centre(rec, ok, near_amplitude):
+    if near_amplitude is None:
+        return {}
+    row = min({r["amplitude"] for r in ok}, key=lambda a: abs(a - near_amplitude))
+    phases = [r["phase"] for r in rec if r["amplitude"] == row]
+    if not phases:
+        return {"row_amplitude": row, "row_phase": None, "row_phases": []}
+    mean = cmath.phase(sum(cmath.exp(1j * x) for x in phases)) % (2 * math.pi)
+    return {"row_amplitude": row, "row_phase": mean, "row_phases": sorted(phases)}
 
 
 def plot(rows, path, pred):
@@ -294,25 +328,33 @@ def plot(rows, path, pred):
     import matplotlib.pyplot as plt
 
     stations = [s for s in STATIONS if any(r["station"] == s for r in rows)]
-    fig, axes = plt.subplots(len(stations), 1, figsize=(6.4, 3.3 * len(stations)), squeeze=False)
+    fig, axes = plt.subplots(len(stations), 1, figsize=(8.6, 3.3 * len(stations)), squeeze=False)
     for ax, station in zip(axes[:, 0], stations):
         ok = [r for r in rows if r["station"] == station and r.get("status", "ok") == "ok"]
-        for cls, marker, label in [(0.0, "s", "contact unchanged"), (1.0, "o", "recovered (contact-free)")]:
-            pts = [r for r in ok if r["recovered"] == cls]
-            ax.scatter([r["phase"] / math.pi for r in pts], [r["amplitude"] for r in pts], marker=marker,
-                       s=22, facecolors="k" if cls == 0.0 else "none", edgecolors="k", label=label)
+        for cls, marker, label in [("contact", "s", "contact unchanged"), ("recovered", "o", "recovered (contact-free)"),
+                                   ("air_gap", "x", "journal reached the AMB air gap")]:
+            pts = [r for r in ok if r["outcome"] == cls]
+            if not pts:
+                continue
+            style = {"c": "0.45"} if cls == "air_gap" else {"facecolors": "k" if cls == "contact" else "none", "edgecolors": "k"}
+            ax.scatter([r["phase"] / math.pi for r in pts], [r["amplitude"] for r in pts], marker=marker, s=20,
+                       linewidths=0.8, label=label, **style)
         bad = [r for r in rows if r["station"] == station and r.get("status", "ok") != "ok"]
         if bad:
-            ax.scatter([r["phase"] / math.pi for r in bad], [r["amplitude"] for r in bad], marker="x", c="r", label="failed run")
+            ax.scatter([r["phase"] / math.pi for r in bad], [r["amplitude"] for r in bad], marker="+", c="r", label="failed run")
         p = pred[station]
         ax.plot([p["phase"] / math.pi], [p["amplitude"]], "r*", ms=13, label="prediction (5.10), this model")
+        o = optimum(rows, station)
+        if o:
+            ax.plot([cmath.phase(o["centre"]) % (2 * math.pi) / math.pi], [abs(o["centre"])], "gD", ms=8,
+                    label="centre of the recovery region")
         ax.axvline(THESIS[station]["phase"] / math.pi, color="b", ls="--", lw=0.9, label="thesis optimal phase")
         ax.set_xlim(-0.05, 2.0)
         ax.set_xlabel("angle(F_r) from the unbalance [pi rad]")
         ax.set_ylabel("|F_r| [N]")
         ax.set_title(f"F_r at {STATIONS[station]}", fontsize=10)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.suptitle(f"Recovery map, rig PD, Omega = {OMEGA:g} rad/s (thesis Fig. 5.11)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
@@ -357,10 +399,13 @@ def main(argv=None):
     print(f"model: F_u = {pred['F_u']:.1f} N, F_d = {abs(pred['F_d']):.1f} N at {cmath.phase(pred['F_d']):+.3f} rad, "
           f"H_r = {abs(pred['H_r']):.3f} e^j{cmath.phase(pred['H_r']):.3f}")
     for station in args.stations:
-        o = optimum(rows, station)
         p = pred[station]
-        found = (f"smallest recovering |F_r| = {o['min_amplitude']:.1f} N at phases {[round(x, 2) for x in o['phases_at_min']]}, "
-                 f"centre of the recovering phases {o['phase']:.2f} rad ({o['n_recovered']}/{o['n']} recover)") if o else "no point recovers"
+        o = optimum(rows, station, p["amplitude"])
+        found = (f"smallest recovering |F_r| = {o['min_amplitude']:.1f} N (next below: {o['max_failing_below']:.1f} N) at phases "
+                 f"{[round(x, 2) for x in o['phases_at_min']]}; centre of the recovery region {abs(o['centre']):.1f} N at "
+                 f"{cmath.phase(o['centre']) % (2 * math.pi):.2f} rad ({o['n_recovered']}/{o['n']} recover, "
+                 f"{o['n_air_gap']} reach the AMB air gap); at {o['row_amplitude']:.1f} N the recovering phases are "
+                 f"{[round(x, 2) for x in o['row_phases']]}, centre {o['row_phase'] if o['row_phase'] is None else round(o['row_phase'], 2)} rad") if o else "no point recovers"
         print(f"{station}: {found}; predicted |F_r| = {p['amplitude']:.1f} N at {p['phase']:.2f} rad; thesis {THESIS[station]['note']}")
     return 1 if failed else 0
 

@@ -3,7 +3,10 @@ synchronous force F_r, the sweep on a local Dask cluster through scripts/sweep.p
 physics at the contact node 15."""
 
 import cmath
+import csv
 import math
+import os
+import subprocess
 import sys
 from pathlib import Path
 
@@ -18,14 +21,16 @@ import sweep  # noqa: E402
 pytestmark = pytest.mark.skipif(not (ROOT / "target" / "fmu" / "rig_contact_rotor.fmu").exists(),
                                 reason="run scripts/build-fmus first")
 
-# A shortened schedule for the grid test: contact starts at 0.25 s as in the thesis and the
-# contact mode is established by 0.5 s (the tests below check it is in contact before the ramp),
-# the ramp is 0.5 .. 0.6 s instead of 0.75 .. 1 s and the motion is judged over 0.9 .. 1.05 s
-# instead of 1.5 .. 1.75 s: 0.3 s after the ramp's end instead of 0.5 s, i.e. 7 revolutions of
-# the PD loop whose slowest closed-loop time constant at 151 rad/s is below 0.05 s
-# (docs/CONTROL.md). The full-length map (docs/RECOVERY.md) uses the thesis's schedule.
-SHORT = {"t_ramp0": 0.5, "t_ramp1": 0.6, "t_eval0": 0.9, "t_eval1": 1.05}
-SHORT_DURATION = 1.05
+# A shortened schedule for the grid test: as the thesis's up to the ramp (contact from the base
+# shake at 0.25 s; the contact mode builds up over 0.4 .. 0.6 s and is established by 0.75 s), then
+# the ramp over 0.75 .. 0.85 s instead of 0.75 .. 1 s and the judgement over 1.15 .. 1.3 s instead
+# of 1.5 .. 1.75 s: 0.3 s after the ramp's end instead of 0.5 s. The contact-free PD loop forgets a
+# transient by a factor of about 15 per 0.25 s at 151 rad/s (the linear-response run below: ripple
+# 6.5e-3 0.35 s after its ramp, 4e-4 0.6 s after), so 0.3 s leaves a few per cent of it. The same
+# 12 points with the thesis's schedule give the same classes (checked when this test was written,
+# docs/RECOVERY.md). The full-length map uses the thesis's schedule.
+SHORT = {"t_ramp0": 0.75, "t_ramp1": 0.85, "t_eval0": 1.15, "t_eval1": 1.3}
+SHORT_DURATION = 1.3
 
 
 def rotating_frame_mean(rec, t0, t1):
@@ -86,38 +91,75 @@ def test_small_force_gives_the_linear_response_of_the_receptances(station, recep
     assert abs(cmath.phase(ratio)) < phase_tol
 
 
-@pytest.fixture(scope="module")
-def small_grid():
-    """3 amplitudes (0.6, 1.1, 1.6 |F_d|) x 4 phases (the predicted optimum + k pi/2) at node 15,
-    the shortened schedule; run on a local cluster through sweep.py and in this process."""
+PLUGIN = """
+import math
+import recovery_map
+
+SHORT = SHORT_SCHEDULE
+
+
+def points(args):
+    \"\"\"3 amplitudes (0.6, 1.1, 1.6 |F_d|) x 4 phases (the predicted optimum + k pi/2) at node 15.\"\"\"
     pred = recovery_map.prediction()["nde"]
-    points = []
+    out = []
     for factor in (0.6, 1.1, 1.6):
         for k in range(4):
-            points.append({"index": len(points), "station": "nde", "amplitude": factor * pred["amplitude"],
-                           "phase": (pred["phase"] + k * math.pi / 2) % (2 * math.pi), **SHORT})
-    client, cluster = sweep.make_client(None, 2)
-    try:
-        cluster_rows = sweep.run_sweep(recovery_map.recovery_point, points, SHORT_DURATION, client, retries=0, progress=False)
-    finally:
-        client.close()
-        cluster.close()
+            out.append({"index": len(out), "station": "nde", "amplitude": factor * pred["amplitude"],
+                        "phase": (pred["phase"] + k * math.pi / 2) % (2 * math.pi), **SHORT})
+    return out
+""".replace("SHORT_SCHEDULE", repr(SHORT))
+
+
+def read_rows(path):
+    with open(path) as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        for k, v in r.items():
+            if k not in ("status", "station", "outcome") and v != "":
+                r[k] = int(v) if k == "index" else float(v)  # float(repr(x)) == x exactly
+    return rows
+
+
+@pytest.fixture(scope="module")
+def small_grid(tmp_path_factory):
+    """The 12 points of PLUGIN with the shortened schedule, swept by scripts/sweep.py on a local
+    cluster of 2 workers with recovery_map's point function as its plug-in, and the same points
+    run one by one in this process."""
+    tmp = tmp_path_factory.mktemp("recovery_map")
+    (tmp / "recovery_map_points.py").write_text(PLUGIN)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp), str(ROOT / "scripts")]))
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "sweep.py"), "--point-function", "recovery_map:recovery_point",
+         "--points-function", "recovery_map_points:points", "--duration", str(SHORT_DURATION), "--workers", "2",
+         "--retries", "0", "--out", str(tmp), "--no-progress"],
+        capture_output=True, text=True, env=env, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    sys.path.insert(0, str(tmp))
+    import recovery_map_points
+
+    points = recovery_map_points.points(None)
     local_rows = sweep.run_points_in_process(recovery_map.recovery_point, points, SHORT_DURATION)
-    return pred, cluster_rows, local_rows
+    return recovery_map.prediction()["nde"], read_rows(tmp / "sweep.csv"), local_rows
 
 
 def test_cluster_sweep_equals_the_same_points_in_process(small_grid):
     _, cluster_rows, local_rows = small_grid
     assert all(r["status"] == "ok" for r in cluster_rows), [r["status"] for r in cluster_rows]
-    # Exact: the same deterministic fixed-step code on the same FMUs in another process.
-    assert cluster_rows == local_rows
+    assert [r["index"] for r in cluster_rows] == list(range(12))
+    # Exact: the same deterministic fixed-step code on the same FMUs in another process; the CSV
+    # holds repr() of every double.
+    for got, want in zip(cluster_rows, local_rows):
+        assert want["status"] == "ok"
+        for column in ["station", "amplitude", "phase"] + recovery_map.RESULT_COLUMNS:
+            assert got[column] == want[column], (got["index"], column)
 
 
 def test_node_15_force_at_the_predicted_phase_recovers_and_the_opposite_does_not(small_grid):
     pred, rows, _ = small_grid
-    # Every run was in the contact mode before the ramp (the base shake did its job).
-    assert all(r["contact_fraction_before_ramp"] > 0.1 for r in rows)
-    by = {(round(r["amplitude"] / pred["amplitude"], 2), round((r["phase"] - pred["phase"]) % (2 * math.pi) / (math.pi / 2))): r
+    # Every run was in the contact mode before the ramp (the base shake did its job): in contact
+    # for 40-60 % of the time over 0.5 .. 0.75 s (measured 0.50), as a bouncing mode is.
+    assert all(r["contact_fraction_before_ramp"] > 0.2 for r in rows)
+    by = {(round(r["amplitude"] / pred["amplitude"], 2), round((r["phase"] - pred["phase"]) % (2 * math.pi) / (math.pi / 2)) % 4): r
           for r in rows}
     # 1.1 |F_d| at the predicted phase angle(F_d) + pi: the disturbance at node 15 is cancelled
     # with 10 % to spare; the opposite phase doubles it.
