@@ -43,7 +43,7 @@ scripts/sweep.py (a local Dask cluster, retries, one row per point); `recovery_p
 `recovery_grid` are also usable as its plug-ins:
 
     .venv/bin/python scripts/sweep.py --point-function recovery_map:recovery_point \
-        --points-function recovery_map:recovery_grid --grid 12 16 --duration 1.75
+        --points-function recovery_map:recovery_grid --grid 16 20 --duration 1.75
 """
 
 import argparse
@@ -241,7 +241,7 @@ def grid(n_amp, n_phase, stations=tuple(STATIONS), amp_max=None, schedule=None):
 
 def recovery_grid(args):
     """The sweep.py plug-in for --points-function (its --grid NA NP)."""
-    na, nphase = args.grid or (12, 16)
+    na, nphase = args.grid or (16, 20)
     return grid(na, nphase)
 
 
@@ -363,7 +363,7 @@ def plot(rows, path, pred):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--grid", type=int, nargs=2, default=(12, 16), metavar=("NA", "NP"), help="amplitudes x phases per station")
+    ap.add_argument("--grid", type=int, nargs=2, default=(16, 20), metavar=("NA", "NP"), help="amplitudes x phases per station")
     ap.add_argument("--duration", type=float, default=SCHEDULE["t_eval1"], help="simulated seconds per point")
     ap.add_argument("--stations", nargs="+", default=list(STATIONS), choices=list(STATIONS))
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)

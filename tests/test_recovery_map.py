@@ -165,7 +165,7 @@ def test_node_15_force_at_the_predicted_phase_recovers_and_the_opposite_does_not
     # with 10 % to spare; the opposite phase doubles it.
     assert by[(1.1, 0)]["recovered"] == 1.0
     assert by[(1.1, 2)]["recovered"] == 0.0
-    assert by[(1.6, 0)]["recovered"] == 1.0
+    assert by[(1.6, 0)]["recovered"] == 1.0 and by[(0.6, 0)]["recovered"] == 1.0
     assert by[(1.6, 2)]["recovered"] == 0.0 and by[(0.6, 2)]["recovered"] == 0.0
 
 
