@@ -13,8 +13,10 @@ One simulation per grid point (amplitude x phase x station), as in the thesis:
                    scripts/scenario_recovery.py): contact at node 15, a periodic contact mode
   0.75 s .. 1 s    the amplitude of F_r ramps linearly from 0 to |F_r|, then is held
   1.5 s .. 1.75 s  the motion is assessed: `recovered` if the rotor never touches the auxiliary
-                   bearing in the window, else `contact` (one auxiliary bearing in the model, so the
-                   thesis's "new contact at other nodes" classes cannot occur)
+                   bearing in the window, else `contact`; `air_gap` if the journal at node 12 (or 4)
+                   reaches the AMB air gap first (the AMB FMU then refuses the step and the run
+                   ends): with one auxiliary bearing in the model this takes the place of the
+                   thesis's "new contact at other nodes" classes
 
 Phase convention (what the columns `phase` mean): the master adds to the rotor's force input at
 the chosen station the station-frame force
@@ -28,8 +30,8 @@ angle phi, i.e. from the unbalance of disk4 (eps_phase = 0): its force is m eps 
 (docs/ROTOR.md). The thesis quotes angle(F_r) relative to the disturbance F_d; in our model
 F_d = (H_15,14 / H_15,15) F_u is at angle(F_d) = -0.017 rad from the unbalance at 151 rad/s
 (computed by `prediction()` from the receptances of configs/rig-pd.toml), so the two references
-differ by that much. A test checks the convention against the receptances
-(tests/test_recovery_map.py).
+differ by that much. Tests check the convention against the FMU's own unbalance and
+against the receptances (tests/test_recovery_map.py).
 
 Prediction (thesis (5.10), (5.11a)): F_r = -F_d at node 15, F_r = -H_r F_d through node 12, i.e.
 phase = angle(F_d) + pi and angle(F_d) + angle(H_r) + pi; amplitudes |F_d| and |H_r| |F_d|.
