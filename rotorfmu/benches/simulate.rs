@@ -11,7 +11,8 @@
 //!   recovery ends it at about 2.1 s.
 //!
 //! `cargo bench -p rotorfmu --bench simulate` (DURATION=5 by default, in simulated seconds;
-//! SYSTEMS=rig_pd,rig_recovery by default).
+//! SYSTEMS=rig_pd,rig_recovery by default, also rig_hinf_hard, rig_hinf_soft; FMPY=1 adds one run
+//! of fmpy's simulate_ssp per system).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -47,6 +48,25 @@ end = time.perf_counter()
 print(end - start, end - stepping)
 "#;
 
+/// fmpy's simulate_ssp on the SSP for `duration`, with the SSD's start values and the scenario's
+/// speed (its `Omega` at t = 0, in argv[3]) as its parameter set, and no other input changes
+/// (simulate_ssp takes none): whole run and the simulation call alike.
+const FMPY_RUN: &str = r#"
+import sys, time
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+ssp, duration, omega = sys.argv[1], float(sys.argv[2]), sys.argv[3]
+start = time.perf_counter()
+ssd = read_ssd(ssp)
+parameters = [Parameter(name=f"{c.name}.{p.name}", type=p.type, value=float(p.value))
+              for c in ssd.system.elements for b in c.parameterBindings for v in b.parameterValues for p in v.parameters]
+if omega != "none":
+    parameters.append(Parameter(name="rotor.Omega", type="Real", value=float(omega)))
+simulate_ssp(ssp, stop_time=duration, step_size=1e-4, parameter_set=ParameterSet(parameters=parameters))
+end = time.perf_counter()
+print(end - start)
+"#;
+
 /// Best (smallest) of `runs` (whole run, stepping alone) pairs, each component on its own.
 fn best_of<F: FnMut() -> (f64, f64)>(runs: usize, mut f: F) -> (f64, f64) {
     (0..runs).map(|_| f()).fold((f64::INFINITY, f64::INFINITY), |(a, b), (x, y)| (a.min(x), b.min(y)))
@@ -56,6 +76,8 @@ fn best_of<F: FnMut() -> (f64, f64)>(runs: usize, mut f: F) -> (f64, f64) {
 fn scenario(system: &str) -> Vec<(f64, &'static str, &'static str, f64)> {
     match system {
         "rig_pd" => vec![(0.0, "rotor", "nde.Fz", 100.0), (0.015, "rotor", "nde.Fz", 0.0)],
+        // The LTI H-infinity designs are stable only near their design speed (docs/CONTROL.md).
+        "rig_hinf_hard" | "rig_hinf_soft" => vec![(0.0, "rotor", "Omega", 151.0), (0.0, "rotor", "nde.Fz", 100.0), (0.015, "rotor", "nde.Fz", 0.0)],
         "rig_recovery" => {
             let w = 2.0 * std::f64::consts::PI * 20.0;
             (0..=50)
@@ -68,7 +90,7 @@ fn scenario(system: &str) -> Vec<(f64, &'static str, &'static str, f64)> {
                 })
                 .collect()
         }
-        other => panic!("no bench scenario for system {other} (rig_pd, rig_recovery)"),
+        other => panic!("no bench scenario for system {other} (rig_pd, rig_hinf_hard, rig_hinf_soft, rig_recovery)"),
     }
 }
 
@@ -116,6 +138,15 @@ fn bench(root: &std::path::Path, system: &str, duration: f64) {
         theirs_stepping / steps * 1e6
     );
     println!("  ratio rotorfmu / libcosim: {:.1} whole, {:.1} stepping", theirs_total / ours_total, theirs_stepping / ours_stepping);
+    if std::env::var("FMPY").is_ok_and(|v| v == "1") {
+        // One run: fmpy is slow, and without the input changes the run differs from the two
+        // above only in the pulse (rig_recovery: no shake, so no persistent contact).
+        let omega = changes.iter().find(|c| c.0 == 0.0 && c.2 == "Omega").map(|c| c.3.to_string()).unwrap_or("none".into());
+        let o = Command::new(&python).args(["-c", FMPY_RUN, ssp.to_str().unwrap(), &duration.to_string(), &omega]).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let total: f64 = String::from_utf8_lossy(&o.stdout).trim().parse().unwrap();
+        println!("  fmpy simulate_ssp (no input changes, one run):           {:.2}x whole ({total:.1} s); rotorfmu faster by {:.0}", duration / total, total / ours_total);
+    }
 }
 
 fn main() {
