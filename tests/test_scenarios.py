@@ -195,3 +195,34 @@ def test_bistability_script_writes_its_table_and_plot(tmp_path):
     assert "eps_c = " in done.stdout
     assert (tmp_path / "bistability.csv").read_text().splitlines()[0] == "time,eps_m,radius_m,Fr_N,in_contact"
     assert (tmp_path / "bistability.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# --- Contact recovery (thesis 5.2-5.3) and the recovery map (Fig. 5.11): the scripts' command lines ---
+
+def test_scenario_recovery_script_writes_csv_and_png_at_reduced_duration():
+    # 1.2 s: the disk's base shake at 0.5 s and detection start; the full runs (7 s) and their
+    # physics are tests/test_recovery.py's.
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "scenario_recovery.py"), "--duration", "1.2", "--only", "disk180-known"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "disk180-known" in done.stdout
+    out = ROOT / "target" / "recovery"
+    rows = (out / "disk180-known.csv").read_text().splitlines()
+    assert rows[0].startswith("t,") and len(rows) > 1000
+    # The shake at 0.5 s reaches the bearing within the reduced run.
+    header = rows[0].split(",")
+    data = np.loadtxt(out / "disk180-known.csv", delimiter=",", skiprows=1)
+    radius = np.hypot(data[:, header.index("aux.rz")], data[:, header.index("aux.ry")])
+    assert radius.max() > 0.8e-3
+    assert (out / "disk180-known.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_recovery_map_script_runs_a_small_grid(tmp_path):
+    # Two phases at the predicted amplitude at node 15 (--grid 1 2), thesis timing (1.75 s per
+    # point); the map's physics are tests/test_recovery_map.py's.
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "recovery_map.py"), "--grid", "1", "2", "--stations", "nde",
+                           "--workers", "1", "--out", str(tmp_path), "--no-progress"], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout + done.stderr
+    rows = (tmp_path / "recovery_map.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2
+    assert (tmp_path / "recovery_map.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
