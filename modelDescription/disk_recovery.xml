@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Disk system contact recovery, 180 rad/s (thesis 5.2.3), feed-forward force only" guid="{2a310b3f-10d3-5711-b65c-55d36dbcdbb3}" description="Magnetic-bearing controller, decentralised PD, sampled at 8192 Hz (zero-order hold). Inputs: sensor displacements (station frame, relative to the housing), rotated into the sensor axes; outputs: control currents of the bearing axes, as the amb FMU takes them. With contact recovery (thesis 5.2-5.4): a synchronous force through disk from the rotating-frame motion at aux." version="0.1.0" generationTool="rotorfmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Disk system contact recovery, 180 rad/s (thesis 5.2.3), feed-forward force only" guid="{b256da49-6448-921f-acd7-97a15c2c5f99}" description="Magnetic-bearing controller, decentralised PD, sampled at 8192 Hz (zero-order hold). Inputs: sensor displacements (station frame, relative to the housing), rotated into the sensor axes; outputs: control currents of the bearing axes, as the amb FMU takes them. With contact recovery (thesis 5.2-5.4): a synchronous force through disk from the rotating-frame motion at aux." version="0.1.0" generationTool="rotorfmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -10,9 +10,6 @@
     <Unit name="N">
       <BaseUnit kg="1" m="1" s="-2"/>
       <DisplayUnit name="kN" factor="0.001"/>
-    </Unit>
-    <Unit name="A">
-      <BaseUnit A="1"/>
     </Unit>
     <Unit name="rad">
       <BaseUnit rad="1"/>
@@ -29,7 +26,7 @@
   <DefaultExperiment startTime="0" stopTime="1" stepSize="1.220703125e-4"/>
   <VendorAnnotations>
     <Tool name="rotorfmu">
-      <Description file="resources/description.toml" sha256="13cdef91a634f8ad1614255be55c9d433487d3d4cbad8c34ee649512527e3339"/>
+      <Description file="resources/description.toml" sha256="1a1b9ae61cd65d5789fd974ed7a58e05a6509f7ebaffe399c47c24f22e256f3b"/>
     </Tool>
   </VendorAnnotations>
   <ModelVariables>
@@ -39,11 +36,11 @@
     <ScalarVariable name="aux.ry" valueReference="1" description="Rotor displacement along y at sensor aux (station frame, relative to the housing)" causality="input" variability="continuous">
       <Real unit="m" displayUnit="um" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="disk.i_z" valueReference="2" description="Control current of bearing axis 1 at disk" causality="output" variability="continuous" initial="calculated">
-      <Real unit="A"/>
+    <ScalarVariable name="disk.Fz" valueReference="2" description="Control force on the rotor along z at disk" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
     </ScalarVariable>
-    <ScalarVariable name="disk.i_y" valueReference="3" description="Control current of bearing axis 2 at disk" causality="output" variability="continuous" initial="calculated">
-      <Real unit="A"/>
+    <ScalarVariable name="disk.Fy" valueReference="3" description="Control force on the rotor along y at disk" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N"/>
     </ScalarVariable>
     <ScalarVariable name="phi" valueReference="4" description="Rotor angle (the rotor FMU's phi), for the rotating frame of the recovery logic" causality="input" variability="continuous">
       <Real unit="rad" start="0"/>

@@ -6,7 +6,7 @@ configs/rig-contact.toml) and the recovery controller FMU (configs/*-recovery-co
 are wired by hand, stepped at 1/8192 s:
 
   rotor <sensor>.rz/.ry -> controller, rotor phi -> controller phi,
-  disk:  controller disk.i_z/.i_y (k_i = 1: forces [N]) -> rotor disk.Fz/.Fy,
+  disk:  controller disk.Fz/.Fy (a force actuator, output = "force") -> rotor disk.Fz/.Fy,
   rig:   rotor amb_*.rz/.ry -> amb FMUs, controller amb_*.i_z/.i_y -> amb FMUs -> rotor amb_*.F.
 
 Scenarios (names for --only):
@@ -121,7 +121,7 @@ def simulate_disk(rotor_fmu, controller_fmu, omega, eps0, eps_phase=0.0, eps_los
         ctrl.fmu.enterInitializationMode()
         ctrl.fmu.exitInitializationMode()
         names = ["aux.rz", "aux.ry", "phi", "aux.Fr"]
-        status = ["disk.i_z", "disk.i_y", "recovery.state", "recovery.attempts", "recovery.force", "recovery.force_phase",
+        status = ["disk.Fz", "disk.Fy", "recovery.state", "recovery.attempts", "recovery.force", "recovery.force_phase",
                   "recovery.contact_phase", "recovery.sigma"]
         contact_ref = rotor.vr["aux.in_contact"]
         rec = {k: [] for k in ["t"] + names + status + ["in_contact"]}
@@ -138,7 +138,7 @@ def simulate_disk(rotor_fmu, controller_fmu, omega, eps0, eps_phase=0.0, eps_los
                 w = 2 * math.pi * freq
                 on = 0.0 <= s <= 1.0 / freq
                 rotor.set(["base.rz", "base.vz"], [amp * math.sin(w * s) if on else 0.0, amp * w * math.cos(w * s) if on else 0.0])
-            out = ctrl.get(["disk.i_z", "disk.i_y"])
+            out = ctrl.get(["disk.Fz", "disk.Fy"])
             rotor.set(["disk.Fz", "disk.Fy"], out)
             y = rotor.get(["aux.rz", "aux.ry", "phi"])
             ctrl.set(["aux.rz", "aux.ry", "phi"], y)

@@ -123,3 +123,72 @@ def test_the_shake_starts_persistent_contact_and_the_controller_recovers(recover
     assert attempts[-1] == 1 and np.all(state[recovered[0]:] == STATES.index("recovered"))
     assert 0 < force[-1] < 1000.0
     assert radius[t > STOP - 1.0].max() < THRESHOLD
+
+
+# --- The disk system: target/ssp/disk_recovery.ssp (configs/systems/disk_recovery.toml) ---
+# 180 rad/s, 0.02 mm of unbalance, 0.38 mm more lost at 0.5 s (thesis 5.2.4, unknown unbalance):
+# 0.4 mm gives 648 N against the 535 N contact-free limit, so contact is unavoidable until the
+# recovery force cancels enough of the unbalance force.
+
+DISK_SSP = ROOT / "target" / "ssp" / "disk_recovery.ssp"
+DISK_STOP = 4.5
+DISK_RECORDED = ["rotor.aux.rz", "rotor.aux.ry", "controller.recovery.state", "controller.recovery.force", "controller.recovery.attempts"]
+DISK_CLEARANCE, DISK_THRESHOLD = 0.8e-3, 0.75e-3
+
+
+@pytest.fixture(scope="module")
+def disk_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("disk_recovery") / "disk.csv"
+    subprocess.run([str(RUNNER), "simulate", str(DISK_SSP), "--stop", str(DISK_STOP), "--out", str(out), "--record", ",".join(DISK_RECORDED),
+                    "--change", "0.5:rotor.disk.eps=4e-4"], check=True, capture_output=True)
+    return np.loadtxt(out, delimiter=",", skiprows=1)
+
+
+def test_disk_recovery_in_libcosim_equals_the_runner(disk_run):
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+
+    execution = CosimExecution.from_ssp_file(str(DISK_SSP))
+    index = {s.name.decode(): s.index for s in execution.slave_infos()}
+    refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for n, i in index.items()}
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer=observer)
+    manipulator = CosimManipulator.create_override()
+    execution.add_manipulator(manipulator=manipulator)
+    rows = []
+    for k in range(int(round(DISK_STOP / STEP))):
+        if k == 5000:  # t = 0.5 s
+            manipulator.slave_real_values(slave_index=index["rotor"], variable_references=[refs["rotor"]["disk.eps"]], values=[4e-4])
+        assert execution.step(step_count=1), f"step {k}"
+        row = []
+        for name in DISK_RECORDED:
+            instance, variable = name.split(".", 1)
+            row += observer.last_real_values(slave_index=index[instance], variable_references=[refs[instance][variable]])
+        rows.append(row)
+    rows = np.array(rows)
+    ours = disk_run[1:, 1:]
+    assert ours.shape == rows.shape
+    for column, name in enumerate(DISK_RECORDED):
+        scale = max(np.abs(rows[:, column]).max(), 1e-300)
+        assert np.abs(ours[:, column] - rows[:, column]).max() <= 1e-12 * scale, name
+
+
+def test_disk_recovery_recovers_after_the_mass_loss(disk_run):
+    t = disk_run[:, 0]
+    radius = np.hypot(disk_run[:, 1], disk_run[:, 2])
+    state, force, attempts = disk_run[:, 3], disk_run[:, 4], disk_run[:, 5]
+    assert radius[t < 0.5].max() < 0.1e-3  # 0.02 mm of unbalance: a small contact-free orbit
+    recovered = np.nonzero(state == STATES.index("recovered"))[0]
+    assert len(recovered) > 0, f"never recovered: states {sorted(set(state))}"
+    t_recovered = t[recovered[0]]
+    recovering = t[np.argmax(state == STATES.index("recovering"))]
+    print(f"disk: recovering from {recovering:.3f} s, recovered at {t_recovered:.3f} s with {force[-1]:.0f} N")
+    # In contact from the mass loss until the force has grown (every 0.1 s window reaches the bearing).
+    for start in np.arange(0.6, recovering, 0.1):
+        window = (t > start) & (t <= start + 0.1)
+        assert radius[window].max() > DISK_CLEARANCE, start
+    assert attempts[-1] == 1 and np.all(state[recovered[0]:] == STATES.index("recovered"))
+    # The force that leaves contact cancels most of the 648 N unbalance force, within the limit.
+    assert 300.0 < force[-1] < 1000.0
+    assert radius[t > DISK_STOP - 1.0].max() < DISK_THRESHOLD

@@ -16,7 +16,7 @@
 //! `recovery.sigma` [rad]; without it the FMU is unchanged.
 
 use fmi2_export::{BooleanVar, Decl, Model, ModelInfo, RealVar, StepError, TableBuilder, Values, VariableTable};
-use rotorsim::controller::{Controller, ControllerConfig};
+use rotorsim::controller::{ActuatorOutput, Controller, ControllerConfig};
 
 pub struct ControllerFmu {
     controller: Controller,
@@ -146,7 +146,8 @@ impl Model for ControllerFmu {
         });
         let mut currents = Vec::new();
         for (i, a) in controller.actuators.iter().enumerate() {
-            for (axis, q) in ["i_z", "i_y"].iter().enumerate() {
+            let (suffixes, unit) = a.output.names();
+            for (axis, q) in suffixes.iter().enumerate() {
                 let r = 2 * i + axis;
                 let mut depends: Vec<String> = controller
                     .sensors
@@ -162,11 +163,15 @@ impl Model for ControllerFmu {
                 // A sampled output is a held sample: it follows the inputs only at the first
                 // sample, taken in Initialization Mode.
                 let while_stepping: &[&str] = if controller.feedthrough { &depends } else { &[] };
-                let limit = a.i_max.map_or(String::new(), |l| format!(", limited to +-{l} A"));
+                let limit = a.i_max.map_or(String::new(), |l| format!(", limited to +-{l} {unit}"));
+                let what = match a.output {
+                    ActuatorOutput::Current => format!("Control current of bearing axis {} at {}{limit}", axis + 1, a.name),
+                    ActuatorOutput::Force => format!("Control force on the rotor along {} at {}{limit}", ["z", "y"][axis], a.name),
+                };
                 currents.push(
                     t.real(
-                        Decl::output(&format!("{}.{q}", a.name), &format!("Control current of bearing axis {} at {}{limit}", axis + 1, a.name))
-                            .unit("A")
+                        Decl::output(&format!("{}.{q}", a.name), &what)
+                            .unit(unit)
                             .feedthrough(while_stepping)
                             .initially_depends_on(&depends),
                     ),

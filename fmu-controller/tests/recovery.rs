@@ -41,7 +41,7 @@ fn recovery_outputs_equal_the_library_bit_for_bit() {
         let f = fmu(&text);
         let mut lib = library(&text);
         let inputs = [f.vr("aux.rz"), f.vr("aux.ry"), f.vr("phi")];
-        let names = ["disk.i_z", "disk.i_y", "recovery.state", "recovery.attempts", "recovery.force", "recovery.force_phase"];
+        let names = ["disk.Fz", "disk.Fy", "recovery.state", "recovery.attempts", "recovery.force", "recovery.force_phase"];
         let outputs: Vec<u32> = names.iter().map(|n| f.vr(n)).collect();
         let (q, phi) = rub(0.0);
         f.initialize(&[("aux.rz", q[0]), ("aux.ry", q[1]), ("phi", phi)]);
@@ -98,7 +98,7 @@ fn recovery_stepping_does_not_allocate() {
     let f = fmu(&disk_recovery());
     f.initialize(&[]);
     let inputs = [f.vr("aux.rz"), f.vr("aux.ry"), f.vr("phi")];
-    let outputs = [f.vr("disk.i_z"), f.vr("recovery.force")];
+    let outputs = [f.vr("disk.Fz"), f.vr("recovery.force")];
     let h = 1.0 / 8192.0;
     let mut out = [0.0; 2];
     unsafe {

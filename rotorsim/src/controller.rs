@@ -65,8 +65,34 @@ pub struct SensorConfig {
 #[serde(deny_unknown_fields)]
 pub struct ActuatorConfig {
     pub name: String,
-    /// Current limit per axis [A]; absent: none.
+    /// Output limit per axis [A; N for a force actuator]; absent: none.
     pub i_max: Option<f64>,
+    /// What the actuator's outputs are: coil currents of a magnetic bearing (default), or forces
+    /// on the rotor directly (a test rig without bearings, such as the disk system of thesis 4.3).
+    #[serde(default)]
+    pub output: ActuatorOutput,
+}
+
+/// The quantity an actuator's two outputs carry.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ActuatorOutput {
+    /// `<name>.i_z`, `<name>.i_y` [A]: the control currents of the bearing's two axes.
+    #[default]
+    Current,
+    /// `<name>.Fz`, `<name>.Fy` [N]: forces on the rotor (station frame rotated by nothing: the
+    /// actuator's axes are z and y).
+    Force,
+}
+
+impl ActuatorOutput {
+    /// Output variable suffixes and unit.
+    pub fn names(self) -> ([&'static str; 2], &'static str) {
+        match self {
+            ActuatorOutput::Current => (["i_z", "i_y"], "A"),
+            ActuatorOutput::Force => (["Fz", "Fy"], "N"),
+        }
+    }
 }
 
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -492,6 +518,12 @@ impl Controller {
                     .iter()
                     .position(|a| a.name == r.actuator)
                     .ok_or_else(|| format!("recovery.actuator = \"{}\": no such actuator", r.actuator))?;
+                if config.actuators[actuator].output == ActuatorOutput::Force && r.k_i != 1.0 {
+                    return Err(format!(
+                        "recovery.k_i = {}: actuator \"{}\" outputs forces [N], so the force F_r is its output: give k_i = 1",
+                        r.k_i, r.actuator
+                    ));
+                }
                 Some(RecoveryRunner {
                     machine,
                     sensor,

@@ -389,3 +389,21 @@ fn sampled_pd_has_the_designed_stiffness_and_damping() {
     assert!((fitted_kp / lagged_kp - 1.0).abs() < 1e-6);
     assert!((fitted_kd / k_d - 1.0).abs() < 1e-4);
 }
+
+/// A force actuator (`output = "force"`, the disk system of thesis 4.3) takes the recovery force
+/// as its output, so a recovery `k_i` other than 1 is refused, naming the field; an unknown
+/// output kind is refused by the parser.
+#[test]
+fn force_actuators_refuse_a_recovery_k_i_other_than_one() {
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/disk-recovery-controller.toml")).unwrap();
+    let parse = |t: &str| -> Result<Controller, String> {
+        let table: toml::Table = toml::from_str(t).map_err(|e| e.to_string())?;
+        let config: ControllerConfig = table["model"].clone().try_into().map_err(|e: toml::de::Error| e.to_string())?;
+        Controller::new(&config)
+    };
+    assert!(parse(&text).is_ok());
+    let e = parse(&text.replace("k_i = 1.0 ", "k_i = 563.15 ")).unwrap_err();
+    assert!(e.contains("recovery.k_i = 563.15") && e.contains("outputs forces"), "{e}");
+    let e = parse(&text.replace("output = \"force\"", "output = \"torque\"")).unwrap_err();
+    assert!(e.contains("torque"), "{e}");
+}
