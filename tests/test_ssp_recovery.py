@@ -192,3 +192,21 @@ def test_disk_recovery_recovers_after_the_mass_loss(disk_run):
     # The force that leaves contact cancels most of the 648 N unbalance force, within the limit.
     assert 300.0 < force[-1] < 1000.0
     assert radius[t > DISK_STOP - 1.0].max() < DISK_THRESHOLD
+
+
+def test_fmpy_simulate_ssp_runs_the_disk_system(tmp_path):
+    """fmpy's simulate_ssp, with the SSD's start values and without the mass loss (it takes no
+    time-varying inputs), against the project's runner: the disk's run-in from rest with 0.02 mm
+    of unbalance, 0.2 s."""
+    from fmpy.ssp.simulation import simulate_ssp
+
+    result = simulate_ssp(str(DISK_SSP), stop_time=0.2, step_size=STEP, parameter_set=rig_scenarios.ssd_parameter_set(DISK_SSP))
+    out = tmp_path / "disk.csv"
+    subprocess.run([str(RUNNER), "simulate", str(DISK_SSP), "--stop", "0.2", "--out", str(out), "--record", "rotor.aux.rz,rotor.aux.ry"],
+                   check=True, capture_output=True)
+    ours = np.loadtxt(out, delimiter=",", skiprows=1)[1:]
+    for column, name in enumerate(["rotor.aux.rz", "rotor.aux.ry"], start=1):
+        scale = np.abs(ours[:, column]).max()
+        assert scale > 1e-6  # the unbalance moved the disk: the comparison is not of zeros
+        # No contact, a linear run: the same arithmetic in another order, 1e-9 of the orbit.
+        assert np.abs(result[name][: len(ours)] - ours[:, column]).max() <= 1e-9 * scale, name

@@ -109,12 +109,18 @@ impl Model for ControllerFmu {
         let recovery = config.recovery.as_ref().map_or(String::new(), |r| {
             format!(" With contact recovery (thesis 5.2-5.4): a synchronous force through {} from the rotating-frame motion at {}.", r.actuator, r.sensor)
         });
+        let forces = config.actuators.iter().filter(|a| a.output == ActuatorOutput::Force).count();
+        let outputs = match forces {
+            0 => "control currents of the bearing axes, as the amb FMU takes them",
+            n if n == config.actuators.len() => "forces on the rotor at the actuator stations [N], as the rotor FMU's force inputs take them",
+            _ => "control currents of the bearing axes (as the amb FMU takes them) and, for force actuators, forces on the rotor [N]",
+        };
         ModelInfo {
             model_name: "Rotor-bearing controller".into(),
             model_identifier: Self::MODEL_IDENTIFIER,
             description: format!(
                 "Magnetic-bearing controller, {law}, {timing}. Inputs: sensor displacements (station frame, relative to the \
-                 housing), rotated into the sensor axes; outputs: control currents of the bearing axes, as the amb FMU takes them.{recovery}"
+                 housing), rotated into the sensor axes; outputs: {outputs}.{recovery}"
             ),
             version: env!("CARGO_PKG_VERSION"),
             default_step: 1.0 / 8192.0,
