@@ -287,12 +287,16 @@ def run_sweep(point_function, points, duration, client, retries=2, progress=True
     bar = tqdm(total=len(points), unit="point", disable=not progress, file=sys.stderr)
     for future in as_completed(futures):
         p = futures[future]
-        if future.status == "finished":
-            rows.append({**p, **future.result(), "status": "ok"})
-        else:
-            error = future.exception()
+        # result() rather than the status: a point finished on a worker that dies before its result
+        # is fetched goes back to "pending" while Dask recomputes it elsewhere, and result() waits
+        # for that (the status test reported such a point as failed with no error).
+        try:
+            result = future.result()
+        except Exception as error:  # the point's own error, after its retries
             rows.append({**p, "status": f"failed: {type(error).__name__}: {error}"})
             bar.write(f"point {p['index']} failed after {retries} retries: {error}")
+        else:
+            rows.append({**p, **result, "status": "ok"})
         future.release()
         bar.update(1)
     bar.close()
