@@ -126,28 +126,28 @@ pub struct HinfDesign {
 }
 
 /// The plant after normalisation (D22 removed, D12 = [0; I], D21 = [0, I]).
-struct Normalised {
-    a: Mat<f64>,
-    b1: Mat<f64>,
-    b2: Mat<f64>,
-    c1: Mat<f64>,
-    c2: Mat<f64>,
-    d11: Mat<f64>,
-    d12: Mat<f64>,
-    d21: Mat<f64>,
+pub(super) struct Normalised {
+    pub(super) a: Mat<f64>,
+    pub(super) b1: Mat<f64>,
+    pub(super) b2: Mat<f64>,
+    pub(super) c1: Mat<f64>,
+    pub(super) c2: Mat<f64>,
+    pub(super) d11: Mat<f64>,
+    pub(super) d12: Mat<f64>,
+    pub(super) d21: Mat<f64>,
     /// u = u_scale * u~
-    u_scale: Mat<f64>,
+    pub(super) u_scale: Mat<f64>,
     /// y~ = y_scale * y
-    y_scale: Mat<f64>,
+    pub(super) y_scale: Mat<f64>,
     /// Parrott lower bound on gamma.
-    gamma_parrott: f64,
+    pub(super) gamma_parrott: f64,
 }
 
 fn rank_tolerance(s_max: f64) -> f64 {
     1e-12 * s_max.max(f64::MIN_POSITIVE)
 }
 
-fn normalise(p: &AugmentedPlant) -> Result<Normalised, String> {
+pub(super) fn normalise(p: &AugmentedPlant) -> Result<Normalised, String> {
     let (nw, nu, nz, ny) = (p.nw, p.nu, p.nz, p.ny);
     let n = p.sys.order();
     let s = &p.sys;
@@ -243,7 +243,7 @@ fn stabilisable(a: &Mat<f64>, b: &Mat<f64>) -> Result<bool, String> {
 
 /// Assumption checks of the two-Riccati theory on the normalised plant, with errors naming the
 /// failing one.
-fn check_assumptions(np: &Normalised) -> Result<(), String> {
+pub(super) fn check_assumptions(np: &Normalised) -> Result<(), String> {
     if !stabilisable(&np.a, &np.b2)? {
         return Err("(A, B2) is not stabilisable: an unstable mode cannot be reached by the controls".into());
     }
@@ -280,8 +280,23 @@ fn without_rounding(m: &Mat<f64>) -> Mat<f64> {
 /// Controller `u~ = K~ y~` for the normalised plant at `gamma` (central controller of ZDG
 /// Theorem 17.1), or why gamma is infeasible.
 fn central_controller(np: &Normalised, gamma: f64) -> Result<StateSpace, String> {
-    let n = np.a.nrows();
-    let (nw, nu, nz, ny) = (np.b1.ncols(), np.b2.ncols(), np.c1.nrows(), np.c2.nrows());
+    let (x, y) = riccati_pair(np, gamma)?;
+    controller_from_pair(np, gamma, &x, &y)
+}
+
+/// `R = D1.'D1. - diag(gamma^2 I, 0)` and `R~ = D.1 D.1' - diag(gamma^2 I, 0)` with their
+/// inverses, and `B = [B1 B2]`, `C = [C1; C2]`, `D1. = [D11 D12]`, `D.1 = [D11; D21]`.
+struct RiccatiWeights {
+    b: Mat<f64>,
+    c: Mat<f64>,
+    d1_: Mat<f64>,
+    d_1: Mat<f64>,
+    r_inv: Mat<f64>,
+    rt_inv: Mat<f64>,
+}
+
+fn riccati_weights(np: &Normalised, gamma: f64) -> Result<RiccatiWeights, String> {
+    let (nw, nz) = (np.b1.ncols(), np.c1.nrows());
     let g2 = gamma * gamma;
     if !(gamma > np.gamma_parrott) {
         return Err(format!("gamma {gamma} is not above the Parrott bound {}", np.gamma_parrott));
@@ -302,6 +317,16 @@ fn central_controller(np: &Normalised, gamma: f64) -> Result<StateSpace, String>
     // entries gamma^2 beside entries 1 make the condition number large at large gamma by design.
     let r_inv = r.partial_piv_lu().inverse();
     let rt_inv = r_t.partial_piv_lu().inverse();
+    Ok(RiccatiWeights { b, c, d1_, d_1, r_inv, rt_inv })
+}
+
+/// The stabilising solutions `X`, `Y` of the two Riccati equations of ZDG Theorem 17.1 at
+/// `gamma`, checked positive semidefinite and coupled (`rho(XY) < gamma^2`), or why not.
+pub(super) fn riccati_pair(np: &Normalised, gamma: f64) -> Result<(Mat<f64>, Mat<f64>), String> {
+    let n = np.a.nrows();
+    let (nw, nz) = (np.b1.ncols(), np.c1.nrows());
+    let g2 = gamma * gamma;
+    let RiccatiWeights { b, c, d1_, d_1, r_inv, rt_inv } = riccati_weights(np, gamma)?;
     // X: H_inf = [A 0; -C1'C1 -A'] - [B; -C1'D1.] R^-1 [D1.'C1, B']
     let ax = &np.a - &b * &r_inv * &t(&d1_) * &np.c1;
 
@@ -324,9 +349,20 @@ fn central_controller(np: &Normalised, gamma: f64) -> Result<StateSpace, String>
     if !(rho < g2) {
         return Err(format!("spectral radius of XY {rho:.6e} is not below gamma^2 = {g2:.6e}"));
     }
+    Ok((x, y))
+}
+
+/// The central controller of ZDG Theorem 17.1 for the normalised plant at `gamma`, built from
+/// given `X`, `Y` (the Riccati solutions, or any pair the caller has shown to satisfy the
+/// Riccati inequalities; the caller checks the closed loop).
+pub(super) fn controller_from_pair(np: &Normalised, gamma: f64, x: &Mat<f64>, y: &Mat<f64>) -> Result<StateSpace, String> {
+    let n = np.a.nrows();
+    let (nw, nu, nz, ny) = (np.b1.ncols(), np.b2.ncols(), np.c1.nrows(), np.c2.nrows());
+    let g2 = gamma * gamma;
+    let RiccatiWeights { b, c, d1_, d_1, r_inv, rt_inv } = riccati_weights(np, gamma)?;
     // F = -R^-1 (D1.'C1 + B'X), L = -(B1 D.1' + Y C') R~^-1
-    let f = scale(&(&r_inv * &(&t(&d1_) * &np.c1 + &t(&b) * &x)), -1.0);
-    let l = scale(&(&(&np.b1 * &t(&d_1) + &y * &t(&c)) * &rt_inv), -1.0);
+    let f = scale(&(&r_inv * &(&t(&d1_) * &np.c1 + &t(&b) * x)), -1.0);
+    let l = scale(&(&(&np.b1 * &t(&d_1) + y * &t(&c)) * &rt_inv), -1.0);
     let f2 = sub(&f, nw, nu, 0, n);
     let f12 = sub(&f, nw - ny, ny, 0, n);
     let l2 = sub(&l, 0, n, nz, ny);
@@ -343,7 +379,7 @@ fn central_controller(np: &Normalised, gamma: f64) -> Result<StateSpace, String>
     let m21 = sym(&(&eye(ny) - &t(&d1112) * &inv_a * &d1112));
     let dk12 = m12.llt(Side::Lower).map_err(|_| "I - D1121 (gamma^2 I - D1111'D1111)^-1 D1121' is not positive definite".to_string())?.L().to_owned();
     let dk21 = t(&m21.llt(Side::Lower).map_err(|_| "I - D1112'(gamma^2 I - D1111 D1111')^-1 D1112 is not positive definite".to_string())?.L().to_owned());
-    let z = inv(&(&eye(n) - &scale(&(&y * &x), 1.0 / g2)), "I - Y X / gamma^2")?;
+    let z = inv(&(&eye(n) - &scale(&(y * x), 1.0 / g2)), "I - Y X / gamma^2")?;
     let bk2 = &z * &(&np.b2 + &l12) * &dk12;
     let ck2 = scale(&(&dk21 * &(&np.c2 + &f12)), -1.0);
     let dk12_inv = inv(&dk12, "D^12")?;
@@ -356,7 +392,7 @@ fn central_controller(np: &Normalised, gamma: f64) -> Result<StateSpace, String>
 
 /// Undo the normalisation and the D22 loop shift: `u = u_scale K~ y_scale y` is `K0`, then
 /// `K = K0 (I + D22 K0)^-1`.
-fn controller_for_plant(p: &AugmentedPlant, np: &Normalised, k_n: StateSpace) -> Result<StateSpace, String> {
+pub(super) fn controller_for_plant(p: &AugmentedPlant, np: &Normalised, k_n: StateSpace) -> Result<StateSpace, String> {
     let k0 = StateSpace { a: k_n.a, b: &k_n.b * &np.y_scale, c: &np.u_scale * &k_n.c, d: &np.u_scale * &k_n.d * &np.y_scale, sample_time: None };
     let d22 = sub(&p.sys.d, p.nz, p.ny, p.nw, p.nu);
     if fro(&d22) == 0.0 {

@@ -13,6 +13,7 @@ pub mod amb_plant;
 pub mod balred;
 pub mod care;
 pub mod hinf;
+pub mod hinf_lpv;
 pub mod random;
 pub mod statespace;
 

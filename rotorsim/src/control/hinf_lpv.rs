@@ -1,0 +1,422 @@
+//! Gain-scheduled H-infinity synthesis on a speed segment by two Riccati equations: a certified
+//! alternative to the LMIs (3.47) for plants the interior-point solver cannot handle (the thesis
+//! rig, docs/CONTROL.md).
+//!
+//! The polytope has two vertex plants that differ in `A` only (thesis Fig. 3.19: the gyroscopic
+//! term is fed back around the plant at rest, so `A(Omega) = A_c + theta dA`, `theta` in
+//! [-1, 1]). Write `dA = D E` (SVD, rank r). The LPV problem is feasible at `gamma` if one pair
+//! `X, Y` satisfies the Riccati *inequalities* of ZDG Theorem 17.1 at every `theta` with
+//! `rho(XY) < gamma^2` (the projected LMIs (3.47) in Riccati form, Gahinet and Apkarian 1994).
+//! Such a pair is found from one Riccati pair: the H-infinity problem of the centre plant with
+//! `r` extra disturbances entering through `s D` and `r` extra performance outputs `(gamma / s)
+//! E x`. Its X equation is the centre's plus `(s/gamma)^2 X D D' X + (gamma/s)^2 E'E`, and since
+//! `theta (X D E + E'D' X) <= (s/gamma)^2 X D D' X + (gamma/s)^2 E'E` for `|theta| <= 1`, its
+//! solution satisfies every vertex's X inequality (likewise Y, with `s^2 D D' + Y E'E Y / s^2`).
+//! This is Petersen's quadratic-stabilisation bound: sufficient, not necessary, so the gamma
+//! found is an upper bound of the LMI optimum; the scalar `s` is searched.
+//!
+//! The vertex controllers are the central controller of Theorem 17.1 built with that one `X, Y`
+//! and the vertex's `A`. Only the controller's `A_K` depends on `A`, affinely, so the convex
+//! combination of the two vertex controllers (3.41) is the central controller of the
+//! interpolated plant, and the closed loop is affine in `theta`.
+//!
+//! Nothing above is taken on trust: the result counts only when one closed-loop Lyapunov matrix
+//! satisfies the bounded-real LMI of both vertex closed loops (checked by eigenvalues). The LMI
+//! being affine in the closed loop for a fixed Lyapunov matrix, that certifies every speed of the
+//! segment (3.49). The Lyapunov matrix is the storage function of the central controller's proof,
+//! `V = x'X x + e'(gamma^2 Y^-1 - X) e` with the estimation error `e = x - x_K`, divided by gamma
+//! for the LMI's normalisation.
+
+use super::dense::*;
+use super::hinf::{check_assumptions, controller_for_plant, controller_from_pair, normalise, riccati_pair, AugmentedPlant};
+use super::statespace::{hinf_norm, lft_lower, StateSpace};
+use faer::Mat;
+
+/// Options of [`riccati_lpv_synthesis`].
+#[derive(Clone, Copy, Debug)]
+pub struct RiccatiLpvOptions {
+    /// Stop bisecting gamma at this relative width.
+    pub relative_tolerance: f64,
+    /// Points per decade of the search over the uncertainty scale `s`.
+    pub scale_points_per_decade: usize,
+    /// Size of the extra disturbance `eps I` on every state and performance output `eps x`,
+    /// relative to `||B1||` and `||C1||`, that make `X` and `Y` positive definite (weight states
+    /// driven by the plant only leave `Y` singular, and the Lyapunov matrix needs `Y^-1`).
+    pub regularisation: f64,
+    pub verbose: bool,
+}
+
+impl Default for RiccatiLpvOptions {
+    fn default() -> Self {
+        RiccatiLpvOptions { relative_tolerance: 1e-4, scale_points_per_decade: 4, regularisation: 0.0, verbose: false }
+    }
+}
+
+/// A certified gain-scheduled controller on the segment between two vertex plants.
+#[derive(Clone, Debug)]
+pub struct RiccatiLpvDesign {
+    /// Certified level: every frozen speed of the segment has closed-loop norm below it.
+    pub gamma: f64,
+    /// The level the Riccati pair and the controllers were built at.
+    pub riccati_gamma: f64,
+    /// One controller per vertex; they differ in `A` only.
+    pub controllers: Vec<StateSpace>,
+    /// The common closed-loop Lyapunov matrix (plant states, then controller states).
+    pub lyapunov: Mat<f64>,
+    /// Largest eigenvalue of each vertex's bounded-real LMI relative to its norm (negative).
+    pub certificate: Vec<f64>,
+    /// Each vertex closed loop's H-infinity norm (Hamiltonian bisection), at most `gamma`.
+    pub vertex_norms: Vec<f64>,
+    /// The uncertainty scale `s` of the design and the rank of `dA`.
+    pub scale: f64,
+    pub rank: usize,
+    /// Each vertex's LTI Riccati optimum: lower bounds of any LPV gamma.
+    pub vertex_optima: Vec<f64>,
+    /// Riccati pairs tried.
+    pub evaluations: usize,
+}
+
+/// Largest eigenvalue of the closed loop's bounded-real LMI `[A'P + PA, PB, C'; B'P, -g I, D';
+/// C, D, -g I]` scaled to a unit diagonal (so -1 is the most negative possible, and a value
+/// near 0 means "not certified"); a non-negative diagonal entry returns at least 1.
+pub fn bounded_real_margin(closed: &StateSpace, p: &Mat<f64>, gamma: f64) -> Result<f64, String> {
+    let (nw, nz) = (closed.inputs(), closed.outputs());
+    let pa = p * &closed.a;
+    let m = blocks(&[
+        &[&(&pa + &t(&pa)), &(p * &closed.b), &t(&closed.c)],
+        &[&(&t(&closed.b) * p), &scale(&eye(nw), -gamma), &t(&closed.d)],
+        &[&closed.c, &closed.d, &scale(&eye(nz), -gamma)],
+    ]);
+    // Negative definiteness is invariant under congruence, so the LMI is scaled to a unit
+    // diagonal first (D M D, D = |diag M|^-1/2): unscaled, the rig's LMI spans 16 orders of
+    // magnitude and its largest eigenvalue is rounding of the largest entries.
+    let size = m.nrows();
+    let mut dscale = vec![0.0; size];
+    for i in 0..size {
+        if !(m[(i, i)] < 0.0) {
+            return Ok(f64::INFINITY.min(m[(i, i)].max(0.0) + 1.0));
+        }
+        dscale[i] = 1.0 / (-m[(i, i)]).sqrt();
+    }
+    let scaled = Mat::<f64>::from_fn(size, size, |r, c| 0.5 * (m[(r, c)] + m[(c, r)]) * dscale[r] * dscale[c]);
+    let ev = scaled.self_adjoint_eigenvalues(faer::Side::Lower).map_err(|e| format!("eigenvalues of the bounded-real LMI failed: {e:?}"))?;
+    Ok(*ev.last().unwrap_or(&f64::NEG_INFINITY))
+}
+
+/// The closed-loop bounded-real Riccati equation of the certificate is solved this factor above
+/// the level of the controllers, and the certificate checked at `CERTIFICATE_GAMMA_FACTOR`: a
+/// Riccati equation makes the bounded-real inequality hold with equality along the worst-case
+/// disturbance, so it is strict only above its own level.
+const RICCATI_GAMMA_FACTOR: f64 = 1.001;
+pub const CERTIFICATE_GAMMA_FACTOR: f64 = 1.002;
+
+fn same(a: &Mat<f64>, b: &Mat<f64>) -> bool {
+    fro(&(a - b)) <= 1e-12 * (fro(a) + fro(b)).max(f64::MIN_POSITIVE)
+}
+
+/// The plant with state matrix `a` and extra disturbances `w_d` entering through `bd` and extra
+/// performance outputs `z_d = ce x`: inputs `[w; w_d; u]`, outputs `[z; z_d; y]`.
+fn with_channels(p: &AugmentedPlant, a: &Mat<f64>, bd: &Mat<f64>, ce: &Mat<f64>) -> Result<AugmentedPlant, String> {
+    let (n, nw, nu, nz, ny) = (p.sys.order(), p.nw, p.nu, p.nz, p.ny);
+    let r = bd.ncols();
+    assert_eq!(ce.nrows(), r, "one extra output per extra input");
+    let sys = &p.sys;
+    let b = blocks(&[&[&sub(&sys.b, 0, n, 0, nw), bd, &sub(&sys.b, 0, n, nw, nu)]]);
+    let c = blocks(&[&[&sub(&sys.c, 0, nz, 0, n)], &[ce], &[&sub(&sys.c, nz, ny, 0, n)]]);
+    let dm = blocks(&[
+        &[&sub(&sys.d, 0, nz, 0, nw), &zeros(nz, r), &sub(&sys.d, 0, nz, nw, nu)],
+        &[&zeros(r, nw), &zeros(r, r), &zeros(r, nu)],
+        &[&sub(&sys.d, nz, ny, 0, nw), &zeros(ny, r), &sub(&sys.d, nz, ny, nw, nu)],
+    ]);
+    AugmentedPlant::new(StateSpace::new(a.clone(), b, c, dm)?, nw + r, nu, nz + r, ny)
+}
+
+/// The plant with `eps_w I` added to its disturbances and `eps_z I` to its performance outputs
+/// (zero feedthrough): its closed-loop norm bounds the original's.
+fn regularised(p: &AugmentedPlant, eps_w: f64, eps_z: f64) -> Result<AugmentedPlant, String> {
+    let n = p.sys.order();
+    let d = eye(n);
+    with_channels(p, &p.sys.a, &scale(&d, eps_w), &scale(&d, eps_z))
+}
+
+/// A common Lyapunov matrix for the two vertex closed loops, or why none was found. The closed
+/// loop is affine in `theta` too (`A_cl = A_c + theta dA_cl`, `dA_cl = D_cl E_cl`), so the same
+/// bound applies: the stabilising solution of the bounded-real Riccati equation of the centre
+/// closed loop with the channels `s D_cl`, `(g / s) E_cl` (it exists when that loop's norm is
+/// below `g`) satisfies both vertices' bounded-real inequalities. It is searched over `s` and
+/// checked, at `CERTIFICATE_GAMMA_FACTOR` above the Riccati level, where the inequality is strict.
+/// The stabilising solution of the bounded-real Riccati equation of `sys` at level `g`
+/// (`A'P + PA + (PB + C'D) R^-1 (B'P + D'C) + C'C = 0`, `R = g^2 I - D'D`), divided by `g`
+/// (the normalisation of [`bounded_real_margin`]).
+fn bounded_real_storage(sys: &StateSpace, g: f64) -> Result<Mat<f64>, String> {
+    let (b, c, dm) = (&sys.b, &sys.c, &sys.d);
+    let mut r = scale(&(&t(dm) * dm), -1.0);
+    for i in 0..r.nrows() {
+        r[(i, i)] += g * g;
+    }
+    let r_inv = sym(&inv(&r, "g^2 I - D'D")?);
+    // As the CARE A_h'P + P A_h - P (-B R^-1 B') P + C'(I + D R^-1 D')C = 0, A_h = A + B R^-1 D'C.
+    let a_h = &sys.a + &(b * &r_inv * &t(dm) * c);
+    let q = sym(&(&t(c) * &(&eye(c.nrows()) + &(dm * &r_inv * &t(dm))) * c));
+    let sol = super::care::solve_care_factored(&a_h, &super::care::Quadratic { b: b.clone(), r_inv: scale(&r_inv, -1.0) }, &q)?;
+    Ok(scale(&sym(&sol.x), 1.0 / g))
+}
+
+/// The least level, from `start` up in steps of 5 % to `stop`, at which [`common_lyapunov`]
+/// certifies both vertex closed loops.
+fn certified_level(closed: &[StateSpace], start: f64, stop: f64) -> Result<(Mat<f64>, Vec<f64>, f64), String> {
+    let mut level = start;
+    let mut last = String::new();
+    while level <= stop {
+        match common_lyapunov(closed, level / CERTIFICATE_GAMMA_FACTOR) {
+            Ok((p, margins)) => return Ok((p, margins, level)),
+            Err(e) => last = e,
+        }
+        level *= 1.05;
+    }
+    Err(format!("no level in [{start:.4e}, {stop:.4e}] certified: {last}"))
+}
+
+fn common_lyapunov(closed: &[StateSpace], gamma: f64) -> Result<(Mat<f64>, Vec<f64>), String> {
+    let (c0, c1) = (&closed[0], &closed[1]);
+    let g_check = gamma * CERTIFICATE_GAMMA_FACTOR;
+    // First the vertices' own storage functions and their mean: when the speed changes the
+    // loop little, one of them already serves both.
+    let mut candidates = Vec::new();
+    for cl in closed {
+        if let Ok(p) = bounded_real_storage(cl, gamma * RICCATI_GAMMA_FACTOR) {
+            candidates.push(p);
+        }
+    }
+    if candidates.len() == 2 {
+        candidates.push(scale(&(&candidates[0] + &candidates[1]), 0.5));
+    }
+    // A storage function is only semidefinite along closed-loop modes that neither w moves nor
+    // z sees (the bounded-real LMI is then singular there); `delta L`, with `A_c'L + L A_c = -I`
+    // for the centre loop, makes it strict in every direction at the cost of a little slack.
+    let centre_a = scale(&(&c0.a + &c1.a), 0.5);
+    let lyap = super::care::solve_lyapunov(&centre_a, &eye(centre_a.nrows())).ok().map(|l| sym(&l));
+    for p in &candidates {
+        for delta in [0.0, 1e-10, 1e-8, 1e-6, 1e-4, 1e-2] {
+            let trial = match (&lyap, delta > 0.0) {
+                (Some(l), true) => p + &scale(l, delta * sigma_max(p) / sigma_max(l)),
+                (None, true) => continue,
+                _ => p.clone(),
+            };
+            let margins = closed.iter().map(|cl| bounded_real_margin(cl, &trial, g_check)).collect::<Result<Vec<_>, _>>()?;
+            if margins.iter().all(|&m| m < -1e-9) {
+                return Ok((trial, margins));
+            }
+        }
+    }
+    let n = c0.order();
+    let centre = scale(&(&c0.a + &c1.a), 0.5);
+    let svd = scale(&(&c1.a - &c0.a), 0.5).svd().map_err(|e| format!("SVD of the closed loops' difference failed: {e:?}"))?;
+    let sv: Vec<f64> = svd.S().column_vector().iter().copied().collect();
+    // 1e-9: the closed loops are formed from entries up to 1e6, so their difference carries
+    // rounding of ~1e-10 relative that is not a direction of the speed dependence.
+    let rank = sv.iter().take_while(|&&x| x > 1e-9 * sv[0].max(f64::MIN_POSITIVE)).count();
+    let d = Mat::<f64>::from_fn(n, rank, |r, c| svd.U()[(r, c)] * sv[c].sqrt());
+    let e = Mat::<f64>::from_fn(rank, n, |r, c| svd.V()[(c, r)] * sv[r].sqrt());
+    let g_riccati = gamma * RICCATI_GAMMA_FACTOR;
+    let (nw, nz) = (c0.inputs(), c0.outputs());
+    let mut last = String::from("no scale tried");
+    for k in -8..=8 {
+        let s = gamma.sqrt() * 10f64.powf(k as f64 / 2.0);
+        let b = blocks(&[&[&c0.b, &scale(&d, s)]]);
+        let c = blocks(&[&[&c0.c], &[&scale(&e, g_riccati / s)]]);
+        let dm = blocks(&[&[&c0.d, &zeros(nz, rank)], &[&zeros(rank, nw), &zeros(rank, rank)]]);
+        // A'P + PA + (PB + C'D) R^-1 (B'P + D'C) + C'C = 0, R = g^2 I - D'D, as the CARE
+        // A_h'P + P A_h - P (-B R^-1 B') P + C'(I + D R^-1 D')C = 0, A_h = A + B R^-1 D'C.
+        let mut r = scale(&(&t(&dm) * &dm), -1.0);
+        for i in 0..r.nrows() {
+            r[(i, i)] += g_riccati * g_riccati;
+        }
+        let r_inv = sym(&inv(&r, "g^2 I - D'D")?);
+        let a_h = &centre + &b * &r_inv * &t(&dm) * &c;
+        let q = sym(&(&t(&c) * &(&eye(nz + rank) + &dm * &r_inv * &t(&dm)) * &c));
+        let p = match super::care::solve_care_factored(&a_h, &super::care::Quadratic { b: b.clone(), r_inv: scale(&r_inv, -1.0) }, &q) {
+            Ok(sol) => scale(&sym(&sol.x), 1.0 / g_riccati),
+            Err(err) => {
+                last = format!("s = {s:.2e}: {err}");
+                continue;
+            }
+        };
+        let margins = closed.iter().map(|cl| bounded_real_margin(cl, &p, g_check)).collect::<Result<Vec<_>, _>>()?;
+        // The scaled LMI has unit diagonal; rounding in forming and diagonalising it is ~1e-13,
+        // so a largest eigenvalue below -1e-9 is negative definiteness, not rounding.
+        if margins.iter().all(|&m| m < -1e-9) {
+            return Ok((p, margins));
+        }
+        last = format!("s = {s:.2e}: largest eigenvalues of the scaled bounded-real LMIs {margins:?}");
+    }
+    Err(format!("no common Lyapunov matrix certifies both vertex closed loops (last: {last})"))
+}
+
+/// One trial: the Riccati pair of the plant with uncertainty channels at `(s, gamma)`, the
+/// vertex controllers and their certificate.
+fn attempt(vertices: &[AugmentedPlant], centre: &Mat<f64>, d: &Mat<f64>, e: &Mat<f64>, s: f64, gamma: f64) -> Result<RiccatiLpvDesign, String> {
+    // The uncertainty channels `s D`, `(gamma / s) E` (module documentation).
+    let augmented = with_channels(&vertices[0], centre, &scale(d, s), &scale(e, gamma / s))?;
+    let (x, y) = riccati_pair(&normalise(&augmented)?, gamma)?;
+    let mut controllers = Vec::new();
+    let mut closed = Vec::new();
+    for v in vertices {
+        let np = normalise(v)?;
+        let k = controller_for_plant(v, &np, controller_from_pair(&np, gamma, &x, &y)?)?;
+        let cl = lft_lower(&v.sys, v.nu, v.ny, &k)?;
+        if !cl.is_stable()? {
+            return Err("a vertex closed loop is unstable".into());
+        }
+        controllers.push(k);
+        closed.push(cl);
+    }
+    let vertex_norms = closed.iter().map(|cl| hinf_norm(cl, 1e-6).map(|h| h.value)).collect::<Result<Vec<_>, _>>()?;
+    // The certified level: from just above the larger vertex norm (the least it can be) to the
+    // design level, where the theory says one exists.
+    let largest = vertex_norms.iter().copied().fold(0.0, f64::max);
+    let (lyapunov, certificate, level) = certified_level(&closed, largest * 1.01, (gamma * CERTIFICATE_GAMMA_FACTOR).max(largest * 1.01))?;
+    Ok(RiccatiLpvDesign { gamma: level, riccati_gamma: gamma, controllers, lyapunov, certificate, vertex_norms, scale: s, rank: d.ncols(), vertex_optima: Vec::new(), evaluations: 0 })
+}
+
+/// `T` with `T' X T = T^-1 Y T^-T` diagonal: the state coordinates in which the LTI Riccati
+/// pair of the centre plant is balanced. The uncertainty bound's split `dA = D E` (an SVD) is
+/// only as good as the coordinates it is made in: in the rig's, `|Y| / |X|` is 1e10, and a
+/// split that ignores it asks the estimator for velocities it cannot know.
+fn balancing_coordinates(x: &Mat<f64>, y: &Mat<f64>) -> Result<Mat<f64>, String> {
+    let n = x.nrows();
+    // Both are only semidefinite (weight states that w or z do not reach); a floor of 1e-12 of
+    // each one's norm keeps the transformation finite.
+    let x = &sym(x) + &scale(&eye(n), 1e-12 * sigma_max(x).max(f64::MIN_POSITIVE));
+    let y = &sym(y) + &scale(&eye(n), 1e-12 * sigma_max(y).max(f64::MIN_POSITIVE));
+    let r = y.llt(faer::Side::Lower).map_err(|_| "balancing: Y is not positive definite".to_string())?.L().to_owned();
+    let m = sym(&(&t(&r) * &x * &r));
+    let eig = m.self_adjoint_eigen(faer::Side::Lower).map_err(|e| format!("balancing: eigenvalues failed: {e:?}"))?;
+    let u = eig.U();
+    let sv: Vec<f64> = eig.S().column_vector().iter().map(|&l| l.max(f64::MIN_POSITIVE).sqrt()).collect();
+    // T = R U Sigma^-1/2 with Sigma = sqrt(eig(R'XR)).
+    Ok(Mat::<f64>::from_fn(n, n, |i, j| (0..n).map(|k| r[(i, k)] * u[(k, j)]).sum::<f64>() / sv[j].sqrt()))
+}
+
+/// The plant in the state coordinates `x = T x~`.
+fn in_coordinates(p: &AugmentedPlant, tm: &Mat<f64>, tm_inv: &Mat<f64>) -> Result<AugmentedPlant, String> {
+    let s = &p.sys;
+    AugmentedPlant::new(StateSpace::new(tm_inv * &s.a * tm, tm_inv * &s.b, &s.c * tm, s.d.clone())?, p.nw, p.nu, p.nz, p.ny)
+}
+
+/// Gain-scheduled synthesis on the segment between two vertex plants sharing `B`, `C`, `D`
+/// (module documentation). Returns the certified design with the least gamma found.
+pub fn riccati_lpv_synthesis(vertices: &[AugmentedPlant], options: &RiccatiLpvOptions) -> Result<RiccatiLpvDesign, String> {
+    if vertices.len() != 2 {
+        return Err(format!("Riccati LPV synthesis: two vertex plants (a speed segment), got {}", vertices.len()));
+    }
+    let (v0, v1) = (&vertices[0], &vertices[1]);
+    if (v0.nw, v0.nu, v0.nz, v0.ny) != (v1.nw, v1.nu, v1.nz, v1.ny) || v0.sys.order() != v1.sys.order() {
+        return Err("Riccati LPV synthesis: the vertex plants differ in their sizes".into());
+    }
+    for (name, a, b) in [("B", &v0.sys.b, &v1.sys.b), ("C", &v0.sys.c, &v1.sys.c), ("D", &v0.sys.d, &v1.sys.d)] {
+        if !same(a, b) {
+            return Err(format!("Riccati LPV synthesis: the vertex plants differ in {name}; only A may depend on the scheduling parameter (thesis Fig. 3.19)"));
+        }
+    }
+    for v in vertices {
+        check_assumptions(&normalise(v)?)?;
+    }
+    let mut vertex_optima = Vec::new();
+    for v in vertices {
+        vertex_optima.push(super::hinf_synthesis(v, Default::default())?.gamma);
+    }
+    let lower = vertex_optima.iter().copied().fold(0.0, f64::max);
+    let n = v0.sys.order();
+    let originals = vertices;
+    // Balanced coordinates of the centre plant's Riccati pair at 1.2 times the vertex optimum.
+    let centre_plant = {
+        let mut c = v0.clone();
+        c.sys.a = scale(&(&v0.sys.a + &v1.sys.a), 0.5);
+        c
+    };
+    let (x0, y0) = riccati_pair(&normalise(&centre_plant)?, 1.2 * lower).map_err(|e| format!("Riccati LPV synthesis: the centre plant at 1.2 times the vertex optimum: {e}"))?;
+    let tm = balancing_coordinates(&x0, &y0)?;
+    let tm_inv = inv(&tm, "the balancing transformation")?;
+    let balanced = originals.iter().map(|v| in_coordinates(v, &tm, &tm_inv)).collect::<Result<Vec<_>, _>>()?;
+    let b = &balanced[0].sys;
+    let (eps_w, eps_z) = (options.regularisation * sigma_max(&sub(&b.b, 0, n, 0, v0.nw)), options.regularisation * sigma_max(&sub(&b.c, 0, v0.nz, 0, n)));
+    let regular = balanced.iter().map(|v| regularised(v, eps_w, eps_z)).collect::<Result<Vec<_>, _>>()?;
+    let vertices = &regular[..];
+    let (v0, v1) = (&balanced[0], &balanced[1]);
+    let centre = scale(&(&v0.sys.a + &v1.sys.a), 0.5);
+    let half_difference = scale(&(&v1.sys.a - &v0.sys.a), 0.5);
+    let svd = half_difference.svd().map_err(|e| format!("SVD of the vertices' difference in A failed: {e:?}"))?;
+    let sv: Vec<f64> = svd.S().column_vector().iter().copied().collect();
+    let rank = sv.iter().take_while(|&&x| x > 1e-12 * sv[0].max(f64::MIN_POSITIVE)).count();
+    if options.verbose {
+        eprintln!("rank of dA {rank}, singular values {:?}", &sv[..rank.min(sv.len())]);
+    }
+    let d = Mat::<f64>::from_fn(n, rank, |r, c| svd.U()[(r, c)] * sv[c].sqrt());
+    let e = Mat::<f64>::from_fn(rank, n, |r, c| svd.V()[(c, r)] * sv[r].sqrt());
+    let mut evaluations = 0;
+    let mut best: Option<RiccatiLpvDesign> = None;
+    let mut last_error = String::new();
+    // s on a logarithmic grid around sqrt(gamma) (the balance of s D and (gamma/s) E when both
+    // have norm sqrt(|dA|)); for each, the least gamma whose attempt certifies, by bisection
+    // between an infeasible and a certified value.
+    let per_decade = options.scale_points_per_decade.max(1) as i32;
+    for k in -4 * per_decade..=4 * per_decade {
+        let s = lower.sqrt() * 10f64.powf(k as f64 / per_decade as f64);
+        let mut hi = lower * 1.05;
+        let mut found = None;
+        for _ in 0..40 {
+            evaluations += 1;
+            match attempt(vertices, &centre, &d, &e, s, hi) {
+                Ok(design) => {
+                    found = Some(design);
+                    break;
+                }
+                Err(err) => {
+                    last_error = format!("s = {s:.3e}, gamma = {hi:.4e}: {err}");
+                    if options.verbose {
+                        eprintln!("{last_error}");
+                    }
+                    hi *= 1.5;
+                }
+            }
+            if best.as_ref().is_some_and(|b| hi > b.gamma) {
+                break;
+            }
+        }
+        let Some(mut design) = found else { continue };
+        let mut lo = if hi > lower * 1.05 { hi / 1.5 } else { lower };
+        while hi - lo > options.relative_tolerance * hi {
+            let mid = 0.5 * (lo + hi);
+            evaluations += 1;
+            match attempt(vertices, &centre, &d, &e, s, mid) {
+                Ok(trial) => {
+                    hi = mid;
+                    design = trial;
+                }
+                Err(_) => lo = mid,
+            }
+        }
+        if best.as_ref().is_none_or(|b| design.gamma < b.gamma) {
+            best = Some(design);
+        }
+    }
+    let mut best = best.ok_or_else(|| format!("Riccati LPV synthesis: no certified controller on the segment up to gamma {:.3e} (last: {last_error})", lower * 1.5f64.powi(40)))?;
+    // Back to the plant's own coordinates: x~ = T^-1 x, so P = diag(T^-T, I) P~ diag(T^-1, I).
+    let nk = best.controllers[0].order();
+    let back = blocks(&[&[&tm_inv, &zeros(n, nk)], &[&zeros(nk, n), &eye(nk)]]);
+    best.lyapunov = sym(&(&t(&back) * &best.lyapunov * &back));
+    // The certificate and norms of the plants as given (a sub-system of the regularised ones,
+    // so the certificate carries over; recomputed rather than assumed).
+    best.certificate.clear();
+    best.vertex_norms.clear();
+    for (v, k) in originals.iter().zip(&best.controllers) {
+        let closed = lft_lower(&v.sys, v.nu, v.ny, k)?;
+        best.certificate.push(bounded_real_margin(&closed, &best.lyapunov, best.gamma)?);
+        best.vertex_norms.push(hinf_norm(&closed, 1e-6)?.value);
+    }
+    best.vertex_optima = vertex_optima;
+    best.evaluations = evaluations;
+    Ok(best)
+}
+
