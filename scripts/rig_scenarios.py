@@ -43,6 +43,7 @@ ROTOR_OUTPUTS = [f"{station}.r{axis}" for station in STATIONS for axis in "zy"]
 CURRENTS = [f"{bearing}.i_{axis}" for bearing in ("amb_de", "amb_nde") for axis in "zy"]
 COLUMNS = ROTOR_OUTPUTS + CURRENTS
 BEARING_INSTANCES = {"rotor", "amb_de", "amb_nde"}
+BEARINGS = (("amb_de", "s5"), ("amb_nde", "s11"))  # each magnetic bearing and the sensor beside it
 
 
 def _read_toml(path):
@@ -58,9 +59,15 @@ def disk_mass(disk=MASS_LOSS_DISK):
     raise ValueError(f"configs/rig.toml has no disk named {disk!r}")
 
 
-# Beyond the magnets' nominal air gap the rotor would be on the auxiliary bearings, which are not
-# in this loop: a run that gets there has diverged (the bearing model is meaningless past it).
+# Beyond the magnets' nominal air gap the bearing model is meaningless: a run that gets there has
+# diverged. The non-driven-end auxiliary bearing (node 15, 0.825 mm) is inside the rig SSPs' rotor
+# FMU (rig_contact_rotor.fmu) and holds the non-driven end; the magnets and the driven end have
+# none, and can still leave the air gap.
 AIR_GAP = float(_read_toml(ROOT / "configs" / "thesis-amb.toml")["parameters"]["s0"])  # the bearing amb.fmu is built from
+AUX_BEARING = "nde"  # the station of the rig's auxiliary bearing (configs/rig-contact.toml)
+AUX_CLEARANCE = next(float(c["clearance"]) for c in _read_toml(ROOT / "configs" / "rig-contact.toml")["model"]["contacts"]
+                     if c["station"] == AUX_BEARING)  # s_c [m]
+CONTACT_FORCE = f"{AUX_BEARING}.Fr"  # its radial contact force, an output of rig_contact_rotor.fmu
 
 
 @dataclass
@@ -74,6 +81,12 @@ class OpenedSystem:
     controller: str  # the controller's instance name ("pd", "hinf")
     name: str
 
+    @property
+    def has_aux_bearing(self):
+        """Whether the rotor FMU has the node-15 auxiliary bearing (rig_contact_rotor.fmu); the
+        hand-wired loop of scripts/simulate_rig.py (rig_rotor.fmu) has none."""
+        return CONTACT_FORCE in self.refs["rotor"]
+
 
 def ssp_step_seconds(ssp_path):
     """The communication step from the SSD's OSP annotation, which libcosim itself uses."""
@@ -85,8 +98,9 @@ def ssp_step_seconds(ssp_path):
     return float(match.group(1))
 
 
-def open_ssp(ssp_path):
-    """Loads the system from its SSP archive in libcosim (libcosim reads the SSD itself)."""
+def load_ssp(ssp_path):
+    """Any SSP archive in libcosim (libcosim reads the SSD itself): (execution, slave index by
+    instance name, value reference by instance and variable name)."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
@@ -97,9 +111,71 @@ def open_ssp(ssp_path):
     execution = CosimExecution.from_ssp_file(str(ssp_path))
     index = {s.name.decode(): s.index for s in execution.slave_infos()}
     refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for n, i in index.items()}
+    return execution, index, refs
+
+
+def run_in_libcosim(ssp_path, steps, recorded, changes=None):
+    """Steps an SSP archive `steps` times in libcosim at its SSD step and records the Real
+    variables `recorded` ("instance.variable") after every step. `changes` maps a step number k
+    to [("instance.variable", value), ...], set by the override manipulator before step k (which
+    is what `rotorfmu simulate --change T:...` does at T = k * step) and kept. Returns (rows,
+    libcosim's time at the end in ns); row k holds the values after step k + 1."""
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+
+    execution, index, refs = load_ssp(ssp_path)
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer=observer)
+    manipulator = CosimManipulator.create_override()
+    execution.add_manipulator(manipulator=manipulator)
+    changes = changes or {}
+
+    def endpoint(name):
+        instance, variable = name.split(".", 1)
+        return index[instance], refs[instance][variable]
+
+    recorded = [endpoint(name) for name in recorded]
+    rows = []
+    for k in range(steps):
+        for name, value in changes.get(k, []):
+            slave, reference = endpoint(name)
+            assert manipulator.slave_real_values(slave_index=slave, variable_references=[reference], values=[float(value)])
+        assert execution.step(step_count=1), f"libcosim step {k} failed"
+        rows.append([observer.last_real_values(slave_index=slave, variable_references=[reference])[0] for slave, reference in recorded])
+    return np.array(rows), execution.status().current_time
+
+
+def rig_wiring_problems(ssp_path, controller):
+    """The rig's physically required connections that the SSD lacks: each bearing reads the
+    displacement of its own station and pushes the rotor there (z to z, y to y), the controller
+    reads the sensor beside each bearing (s5: amb_de, s11: amb_nde) and drives that bearing's
+    coils. `rotorfmu system` checks ports, units, causality and axis letters; a bearing wired to
+    the other bearing's station, or a connection left out (its input then keeps its start value 0,
+    only a warning), passes those checks and would run, wrongly. Returns a list of messages."""
+    with zipfile.ZipFile(ssp_path) as archive:
+        ssd = archive.read("SystemStructure.ssd").decode()
+    present = set()
+    for connection in re.finditer(r"<ssd:Connection\b([^>]*)>", ssd):
+        attributes = dict(re.findall(r'(\w+)="([^"]*)"', connection.group(1)))
+        present.add((f"{attributes['startElement']}.{attributes['startConnector']}", f"{attributes['endElement']}.{attributes['endConnector']}"))
+    required = []
+    for bearing, sensor in BEARINGS:
+        for axis in "zy":
+            required += [(f"rotor.{bearing}.r{axis}", f"{bearing}.r{axis}"), (f"{bearing}.F{axis}", f"rotor.{bearing}.F{axis}"),
+                         (f"rotor.{sensor}.r{axis}", f"{controller}.{sensor}.r{axis}"), (f"{controller}.{bearing}.i_{axis}", f"{bearing}.i_{axis}")]
+    return [f"{ssp_path}: the rig needs the connection {a} -> {b}" for a, b in required if (a, b) not in present]
+
+
+def open_ssp(ssp_path):
+    """Loads the rig from its SSP archive in libcosim, after checking its wiring (rig_wiring_problems)."""
+    ssp_path = Path(ssp_path)
+    execution, index, refs = load_ssp(ssp_path)
     controllers = sorted(set(index) - BEARING_INSTANCES)
     if len(controllers) != 1 or not BEARING_INSTANCES <= set(index):
         raise ValueError(f"{ssp_path}: expected instances rotor, amb_de, amb_nde and one controller, found {sorted(index)}")
+    problems = rig_wiring_problems(ssp_path, controllers[0])
+    if problems:
+        raise ValueError("\n".join(problems))
     return OpenedSystem(execution, index, refs, ssp_step_seconds(ssp_path), controllers[0], ssp_path.stem)
 
 
@@ -127,6 +203,7 @@ class MassLossRun:
     status: str = "ok"  # or "unstable"
     reason: str = ""
     extra: dict = field(default_factory=dict)
+    contact_force: object = None  # [N] the radial force at the auxiliary bearing per step; None without one
 
     def column(self, name):
         return self.values[:, COLUMNS.index(name)]
@@ -201,63 +278,34 @@ def run_mass_loss(system=DEFAULT_SYSTEM, omega=125.0, duration=2.0, mass_loss_ti
     otherwise (the hand-wired reference). Records every communication step. A run that leaves the
     air gap, goes non-finite or whose step fails stops there with status "unstable"."""
     from libcosimpy.CosimManipulator import CosimManipulator
-    from libcosimpy.CosimObserver import CosimObserver
 
     if opened is None:
         opened = open_ssp(system)
     if not 0.0 <= mass_loss_time < duration:
         raise ValueError(f"the mass loss at {mass_loss_time} s is not within the run of {duration} s")
-    ex, index, refs = opened.execution, opened.index, opened.refs
-    observer = CosimObserver.create_last_value()
-    ex.add_observer(observer=observer)
     manipulator = CosimManipulator.create_override()
-    ex.add_manipulator(manipulator=manipulator)
-    rotor = index["rotor"]
+    opened.execution.add_manipulator(manipulator=manipulator)
+    rotor, refs = opened.index["rotor"], opened.refs["rotor"]
     eccentricity = mass_loss / disk_mass(MASS_LOSS_DISK)
 
     def override(variable, value):
-        assert manipulator.slave_real_values(slave_index=rotor, variable_references=[refs["rotor"][variable]], values=[value])
+        assert manipulator.slave_real_values(slave_index=rotor, variable_references=[refs[variable]], values=[value])
 
     dt = opened.step_seconds
     steps = int(round(duration / dt))
     loss_step = int(round(mass_loss_time / dt))
-    rotor_refs = [refs["rotor"][o] for o in ROTOR_OUTPUTS]
-    controller_refs = [refs[opened.controller][c] for c in CURRENTS]
-    values = np.full((steps, len(COLUMNS)), np.nan)
-    status, reason = "ok", ""
-    bar = ProgressBar(steps, f"{opened.name} {omega:g} rad/s") if progress else None
-    override("Omega", omega)  # held for the whole run (the override manipulator keeps it)
-    done = 0
-    start = time.perf_counter()
-    for k in range(steps):
+    # Held for the whole run (the override manipulator keeps it); the auxiliary bearing inside the
+    # rotor FMU slips with this same input (docs/SYSTEMS.md, "Speed").
+    override("Omega", omega)
+
+    def before_step(k):
         if k == loss_step:
             override(f"{MASS_LOSS_DISK}.eps", eccentricity)
-        try:
-            stepped = ex.step(step_count=1)
-        except Exception as error:  # libcosim turns an FMU's fmi2Error into an exception or False
-            stepped, reason = False, f"step at t = {k * dt:.4f} s failed: {error}"
-        if not stepped:
-            status, reason = "unstable", reason or f"step at t = {k * dt:.4f} s failed (fmi error)"
-            break
-        row = observer.last_real_values(slave_index=rotor, variable_references=rotor_refs)
-        row += observer.last_real_values(slave_index=index[opened.controller], variable_references=controller_refs)
-        values[k] = row
-        done = k + 1
-        displacements = values[k, : len(ROTOR_OUTPUTS)]
-        if not np.all(np.isfinite(values[k])):
-            status, reason = "unstable", f"non-finite value at t = {(k + 1) * dt:.4f} s"
-            break
-        if np.abs(displacements).max() > AIR_GAP:
-            worst = ROTOR_OUTPUTS[int(np.abs(displacements).argmax())]
-            status, reason = "unstable", f"{worst} beyond the {AIR_GAP * 1e3:g} mm air gap at t = {(k + 1) * dt:.4f} s"
-            break
-        if bar:
-            bar.update(k + 1)
-    wall = time.perf_counter() - start
-    if bar:
-        bar.close()
-    times = dt * np.arange(1, done + 1)
-    return MassLossRun(opened.name, omega, duration, mass_loss_time, eccentricity, times, values[:done], wall, status, reason)
+
+    label = f"{opened.name} {omega:g} rad/s" if progress else None
+    times, values, status, reason, wall, contact = record_steps(opened, steps, before_step, label)
+    return MassLossRun(opened.name, omega, duration, mass_loss_time, eccentricity, times, values, wall, status, reason,
+                       contact_force=contact)
 
 
 def write_csv(run, path):
@@ -326,6 +374,8 @@ def plot_orbits(run, path):
 def summary(run, stations=("s5", "s11", "nde")):
     lines = [f"{run.system}, Omega = {run.omega:g} rad/s: {run.time[-1] if len(run.time) else 0:.3f} s simulated in "
              f"{run.wall_seconds:.2f} s wall clock, real-time factor {run.real_time_factor:.2f} (recording every step)"]
+    if run.contact_force is not None:
+        lines.append(f"  {contact_summary(run.time, run.contact_force)}")
     if run.status != "ok":
         lines.append(f"  UNSTABLE: {run.reason}")
         return "\n".join(lines)
@@ -357,18 +407,14 @@ def main(argv=None):
     print(summary(run))
     return 0 if run.status == "ok" else 1
 
-
-if __name__ == "__main__":
-    sys.exit(main())
-
-
-# --- Shared by the impulse and run-up scenarios (scripts/scenario_impulse.py, scenario_runup.py) ---
+# --- Shared by the mass-loss, impulse and run-up scenarios (run_mass_loss, scripts/scenario_impulse.py, scenario_runup.py) ---
 
 def record_steps(opened, steps, before_step=None, label=None, observer=None):
     """Steps an opened system `steps` times, recording COLUMNS after every step; before_step(k)
-    is called before step k (to change inputs through a manipulator). Stops, as run_mass_loss
-    does, when a displacement leaves the air gap, a value is not finite or a step fails.
-    Returns (times, values, status, reason, wall seconds)."""
+    is called before step k (to change inputs through a manipulator). Stops when a displacement
+    leaves the air gap, a value is not finite or a step fails. Returns (times, values, status,
+    reason, wall seconds, contact force): the last the radial force at the node-15 auxiliary bearing
+    after every step [N], or None if the rotor FMU has none (opened.has_aux_bearing)."""
     from libcosimpy.CosimObserver import CosimObserver
 
     ex, index, refs = opened.execution, opened.index, opened.refs
@@ -380,6 +426,8 @@ def record_steps(opened, steps, before_step=None, label=None, observer=None):
     controller_refs = [refs[opened.controller][c] for c in CURRENTS]
     dt = opened.step_seconds
     values = np.full((steps, len(COLUMNS)), np.nan)
+    contact_ref = [refs["rotor"][CONTACT_FORCE]] if opened.has_aux_bearing else None
+    contact = np.full(steps, np.nan) if contact_ref else None
     status, reason, done = "ok", "", 0
     bar = ProgressBar(steps, label) if label else None
     start = time.perf_counter()
@@ -395,6 +443,8 @@ def record_steps(opened, steps, before_step=None, label=None, observer=None):
             break
         values[k] = observer.last_real_values(slave_index=rotor, variable_references=rotor_refs) + \
             observer.last_real_values(slave_index=controller, variable_references=controller_refs)
+        if contact_ref:
+            contact[k] = observer.last_real_values(slave_index=rotor, variable_references=contact_ref)[0]
         done = k + 1
         if not np.all(np.isfinite(values[k])):
             status, reason = "unstable", f"non-finite value at t = {(k + 1) * dt:.4f} s"
@@ -409,7 +459,29 @@ def record_steps(opened, steps, before_step=None, label=None, observer=None):
     wall = time.perf_counter() - start
     if bar:
         bar.close()
-    return dt * np.arange(1, done + 1), values[:done], status, reason, wall
+    return dt * np.arange(1, done + 1), values[:done], status, reason, wall, None if contact is None else contact[:done]
+
+
+def contact_columns(times, contact_force):
+    """A result table's columns on the node-15 auxiliary bearing: steps ending in contact, the
+    first such time [s], the peak radial force [N] (empty where there is no bearing or no contact)."""
+    if contact_force is None:
+        return {"nde_contact_steps": "", "nde_first_contact_s": "", "nde_peak_contact_N": ""}
+    touching = np.nonzero(contact_force > 0)[0]
+    return {"nde_contact_steps": len(touching),
+            "nde_first_contact_s": f"{times[touching[0]]:.4f}" if len(touching) else "",
+            "nde_peak_contact_N": f"{contact_force[touching].max():.1f}" if len(touching) else ""}
+
+
+def contact_summary(times, contact_force):
+    """One line on the auxiliary bearing: how many steps ended in contact, the first, the peak force."""
+    if contact_force is None:
+        return "no auxiliary bearing in this rotor FMU"
+    touching = np.nonzero(contact_force > 0)[0]
+    if len(touching) == 0:
+        return f"{AUX_BEARING} auxiliary bearing: no contact"
+    return (f"{AUX_BEARING} auxiliary bearing: in contact at the end of {len(touching)} steps, the first at "
+            f"t = {times[touching[0]]:.4f} s; peak radial force {contact_force[touching].max():.0f} N")
 
 
 # The linear reference of the PD loop: the free rotor's receptances (`rotorfmu frf` on
@@ -435,7 +507,6 @@ def record_steps(opened, steps, before_step=None, label=None, observer=None):
 RIG_ROTOR_DESCRIPTION = ROOT / "configs" / "rig.toml"
 PD_DESCRIPTION = ROOT / "configs" / "rig-pd-controller.toml"
 ROTORFMU = ROOT / "target" / "release" / "rotorfmu"
-BEARINGS = (("amb_de", "s5"), ("amb_nde", "s11"))
 
 
 def receptances(sources, targets, speed, freqs_hz, rotor=RIG_ROTOR_DESCRIPTION):
@@ -521,3 +592,7 @@ def pd_loop_response(freqs_hz, speed, source, targets, step=1e-4, sampled=True):
     system = np.eye(2) - g_stiffness[:, None, None] * Hb + g_control[:, None, None] * Hs
     forces = np.linalg.solve(system, (g_stiffness[:, None] * hb - g_control[:, None] * hs)[..., None])[..., 0]
     return {t: sum(H[(t, c)] * forces[:, i] for i, c in enumerate(magnets)) + H[(t, source)] for t in targets}
+
+
+if __name__ == "__main__":
+    sys.exit(main())

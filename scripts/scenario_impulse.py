@@ -17,7 +17,8 @@ well (--spin-speed).
         [--spin-speed 151] [--out target/scenario-impulse]
 
 Writes impulse.csv (one row per controller and speed: status, peak orbit radius and its time at
-the magnet amb_nde and at the non-driven end nde, the settling time, the residual at the end),
+the magnet amb_nde and at the non-driven end nde, the settling time, the residual at the end,
+contact at the node-15 auxiliary bearing: steps, first time, peak force),
 impulse_rest.png and impulse_<speed>.png (rz over time at both stations), and prints the PD
 loop's linear reference (scripts/rig_scenarios.py, pd_loop_response) next to the run at rest.
 """
@@ -53,6 +54,7 @@ class ImpulseRun:
     status: str
     reason: str
     wall_seconds: float
+    contact_force: object = None  # [N] radial force at the node-15 auxiliary bearing per step; None without one
 
     def column(self, name):
         return self.values[:, rig_scenarios.COLUMNS.index(name)]
@@ -118,8 +120,8 @@ def run_impulse(system, omega=0.0, duration=0.5, pulse=400.0, pulse_length=0.015
             raise RuntimeError("libcosim refused the pulse scenario")
         steps = int(round(duration / opened.step_seconds))
         label = f"{opened.name} {omega:g} rad/s" if progress else None
-        times, values, status, reason, wall = rig_scenarios.record_steps(opened, steps, label=label)
-    return ImpulseRun(opened.name, omega, pulse, pulse_length, duration, times, values, status, reason, wall)
+        times, values, status, reason, wall, contact = rig_scenarios.record_steps(opened, steps, label=label)
+    return ImpulseRun(opened.name, omega, pulse, pulse_length, duration, times, values, status, reason, wall, contact)
 
 
 def linear_pd_impulse(times, pulse, pulse_length, stations, speed=0.0, period=2.0, max_hz=500.0):
@@ -161,6 +163,7 @@ def write_table(runs, path):
             row[f"{station}_peak_time_s"] = f"{run.peak_time(station):.4f}" if ok else ""
             row[f"{station}_settling_s"] = f"{run.settling_time(station):.4f}" if ok else ""
             row[f"{station}_residual"] = f"{run.residual(station):.3g}" if ok else ""
+        row.update(rig_scenarios.contact_columns(run.time, run.contact_force))
         rows.append(row)
     with open(path, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
@@ -206,7 +209,7 @@ def run_all(duration, pulse, pulse_length, spin_speed, out, systems=SYSTEMS, pro
 
 
 def summary(run, linear=None):
-    line = f"{run.system}, Omega = {run.omega:g} rad/s, {run.verdict}: "
+    line = f"{run.system}, Omega = {run.omega:g} rad/s, {run.verdict} ({rig_scenarios.contact_summary(run.time, run.contact_force)}): "
     if run.status != "ok":
         return line + run.reason
     parts = []

@@ -10,10 +10,10 @@ in libcosim, at 125 and 151 rad/s: 200 g cm lost at the non-driven-end disk at t
 Writes, per speed, mass_loss_<omega>.csv (one row per controller: status, steady orbit radius
 over the last two revolutions and peak radius after the mass loss at the sensors s5, s11 and the
 non-driven end, overshoot = peak / steady - 1, growth = how much the orbit still grew over the
-last two revolutions) and mass_loss_<omega>.png (the comparison, and the non-driven end's orbit
-radius over time). The H-infinity designs
-are stable only near 151 rad/s (docs/CONTROL.md): a run that diverges (beyond the air gap,
-non-finite, an fmi error) is reported as "unstable", not raised.
+last two revolutions; contact at the node-15 auxiliary bearing: steps, first time, peak force) and
+mass_loss_<omega>.png (the comparison, and the non-driven end's orbit radius over time). The
+H-infinity designs are stable only near 151 rad/s (docs/CONTROL.md): a run that diverges (beyond
+the air gap, non-finite, an fmi error) is reported as "unstable", not raised.
 """
 
 import argparse
@@ -37,6 +37,7 @@ def result_row(run):
         row[f"{station}_peak_um"] = f"{run.peak_after(station) * 1e6:.4f}" if stable else ""
         row[f"{station}_overshoot_percent"] = f"{run.overshoot(station) * 100:.1f}" if stable else ""
         row[f"{station}_growth_percent"] = f"{run.growth(station) * 100:.1f}" if stable else ""
+    row.update(rig_scenarios.contact_columns(run.time, run.contact_force))
     return row
 
 
@@ -59,6 +60,7 @@ def plot_comparison(runs, omega, path):
         history.plot(run.time, run.radius("nde") * 1e6, lw=0.7, color=f"C{i}", label=f"{run.system}" + ("" if run.status == "ok" else f" ({run.status})"))
     history.axvline(runs[0].mass_loss_time, color="k", ls="--", lw=0.8)
     history.axhline(rig_scenarios.AIR_GAP * 1e6, color="r", ls=":", lw=0.8, label="air gap")
+    history.axhline(rig_scenarios.AUX_CLEARANCE * 1e6, color="k", ls=":", lw=0.8, label="auxiliary bearing clearance")
     history.set_xlabel("time [s]")
     history.set_ylabel("non-driven end orbit radius [um]")
     history.legend(fontsize=8, loc="upper left")

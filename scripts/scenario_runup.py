@@ -53,6 +53,7 @@ class RunUp:
     status: str
     reason: str
     wall_seconds: float
+    contact_force: object = None  # [N] radial force at the node-15 auxiliary bearing per step; None without one
 
     def radius(self, station):
         c = rig_scenarios.COLUMNS
@@ -95,8 +96,9 @@ def run_runup(system=rig_scenarios.DEFAULT_SYSTEM, start_hz=2.0, stop_hz=30.0, d
         assert manipulator.slave_real_values(slave_index=rotor, variable_references=[refs["Omega"]], values=[float(speeds[k])])
 
     label = f"{opened.name} run-up {start_hz:g}-{stop_hz:g} Hz" if progress else None
-    times, values, status, reason, wall = rig_scenarios.record_steps(opened, steps, before_step, label)
-    return RunUp(opened.name, start_hz, stop_hz, duration, eccentricity, times, speeds[: len(times)], values, status, reason, wall)
+    times, values, status, reason, wall, contact = rig_scenarios.record_steps(opened, steps, before_step, label)
+    return RunUp(opened.name, start_hz, stop_hz, duration, eccentricity, times, speeds[: len(times)], values, status, reason, wall,
+                 contact)
 
 
 def linear_amplitudes(speeds_hz, unbalance=UNBALANCE_KG_M, stations=REPORTED_STATIONS):
@@ -192,7 +194,8 @@ def main(argv=None):
         writer.writeheader()
         writer.writerows(rows)
     plot(run, speeds, linear, out / "runup.png")
-    print(f"{run.duration:g} s simulated in {run.wall_seconds:.1f} s wall clock")
+    print(f"{run.duration:g} s simulated in {run.wall_seconds:.1f} s wall clock; "
+          f"{rig_scenarios.contact_summary(run.time, run.contact_force)}")
     for s in linear:
         sim_f, sim_a = simulated_peak(run, s)
         lin_f, lin_a = peak(speeds, linear[s])

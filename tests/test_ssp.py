@@ -12,8 +12,12 @@ libcosim drives the force pulse of simulate_rig.py (100 N for 15 ms at nde) thro
 manipulator on the SSP-loaded execution. fmpy's simulate_ssp drives inputs only through
 system-level connectors, which libcosim refuses (SPEC 13), and applies no ParameterBindings of the
 SSD, only a parameter set its caller passes (docs/SYSTEMS.md): so there the SSD's own bindings,
-read by fmpy's reader, are passed as that set, and the force is a held 100 N through the start
+read by fmpy's reader, are passed as that set, and the force is a held 50 N through the start
 value of the rotor's free input nde.Fz, compared with simulate_rig.py holding the same force.
+
+The SSPs' rotor is rig_contact_rotor.fmu (the rig with its node-15 auxiliary bearing), the
+hand-wired reference's rig_rotor.fmu (none): equal as long as nothing touches the 0.825 mm
+bearing, which each comparison checks (the 100 N pulse peaks at 0.68 mm at nde).
 """
 
 import sys
@@ -29,6 +33,11 @@ sys.path.insert(0, str(ROOT / "scripts"))
 DURATION = 0.1
 STEPS = 1000  # of 0.1 ms, the SSD's step size
 PULSE, PULSE_LENGTH = 100.0, 0.015
+# fmpy's held force: 100 N held would swing the non-driven end to 0.8296 mm, into the 0.825 mm
+# auxiliary bearing the SSP's rotor has (rig_contact_rotor.fmu), which the hand-wired reference
+# (rig_rotor.fmu) has not; half of it stays clear (peak below), so both are contact-free.
+HELD_FORCE = 50.0
+CLEARANCE = 0.825e-3  # configs/rig-contact.toml, s_c of the node-15 auxiliary bearing
 CURRENTS = [f"{b}.i_{a}" for b in ("amb_de", "amb_nde") for a in ("z", "y")]
 # Agreement to rounding: see the module doc.
 RELATIVE_BOUND = 1e-9
@@ -76,6 +85,8 @@ def test_libcosim_runs_the_rig_pd_ssp_as_the_hand_wired_loop():
     _, reference, _ = simulate_rig.simulate(DURATION, pulse=PULSE, pulse_length=PULSE_LENGTH)
     rows, reference = np.array(rows), np.array(reference)
     assert rows.shape == reference.shape == (STEPS, len(simulate_rig.OUTPUTS) + len(CURRENTS))
+    # Contact-free (module doc): the reference has no auxiliary bearing.
+    assert np.hypot(reference[:, 0], reference[:, 1]).max() < 0.95 * CLEARANCE
     displacement_peak = np.abs(reference[:, 0]).max()
     assert displacement_peak > 1e-4  # the pulse moved the rotor: the comparison is not of zeros
     for column, name in enumerate(simulate_rig.OUTPUTS + CURRENTS):
@@ -104,15 +115,17 @@ def test_fmpy_reads_and_runs_the_rig_pd_ssp_as_the_hand_wired_loop():
         for p in values.parameters
     ]
     assert sorted((p.name, p.value) for p in parameters) == [("amb_de.i_g", 0.0), ("amb_nde.i_g", 0.0)]
-    parameters.append(Parameter(name="rotor.nde.Fz", type="Real", value=PULSE))
+    parameters.append(Parameter(name="rotor.nde.Fz", type="Real", value=HELD_FORCE))
     result = simulate_ssp(ssp, stop_time=DURATION, step_size=1e-4, parameter_set=ParameterSet(parameters=parameters))
     # fmpy records the connected ports; its row k holds the values after step k + 1, as
     # simulate_rig.py's row k.
     assert len(result) == STEPS
 
     # The same held force in the hand-wired libcosim loop.
-    _, reference, _ = simulate_rig.simulate(DURATION, pulse=PULSE, pulse_length=DURATION)
+    _, reference, _ = simulate_rig.simulate(DURATION, pulse=HELD_FORCE, pulse_length=DURATION)
     reference = np.array(reference)
+    # The hand-wired rotor (rig_rotor.fmu) has no auxiliary bearing: the run must stay clear of it.
+    assert np.hypot(reference[:, 0], reference[:, 1]).max() < 0.95 * CLEARANCE
     compared = [(f"rotor.{o}", column) for column, o in enumerate(simulate_rig.OUTPUTS) if f"rotor.{o}" in result.dtype.names]
     compared += [(f"pd.{c}", len(simulate_rig.OUTPUTS) + i) for i, c in enumerate(CURRENTS)]
     assert [name for name, _ in compared] == ["rotor.amb_de.rz", "rotor.amb_nde.rz", "rotor.s11.rz"] + [f"pd.{c}" for c in CURRENTS]
@@ -154,7 +167,7 @@ def test_each_ssp_carries_the_built_fmus_once(name, controller):
 
     with zipfile.ZipFile(SSP / f"{name}.ssp") as archive:
         names = sorted(archive.namelist())
-        assert names == sorted(["SystemStructure.ssd", "resources/amb.fmu", f"resources/{controller}.fmu", "resources/rig_rotor.fmu"])
+        assert names == sorted(["SystemStructure.ssd", "resources/amb.fmu", f"resources/{controller}.fmu", "resources/rig_contact_rotor.fmu"])
         for resource in (n for n in names if n.startswith("resources/")):
             fmu = ROOT / "target" / "fmu" / Path(resource).name
             assert archive.read(resource) == fmu.read_bytes(), resource
