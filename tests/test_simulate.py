@@ -9,12 +9,16 @@ peak, i.e. rounding only.
 """
 
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "scripts"))
+import rig_scenarios  # noqa: E402
+
 SSP = ROOT / "target" / "ssp"
 ROTORFMU = ROOT / "target" / "release" / "rotorfmu"
 
@@ -37,29 +41,10 @@ def run_rotorfmu(ssp, out):
 
 def run_libcosim(ssp, columns):
     """The same scenario in libcosim; row k is the values after step k + 1."""
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimManipulator import CosimManipulator
-    from libcosimpy.CosimObserver import CosimObserver
-
-    log_output_level(CosimLogLevel.WARNING)
-    execution = CosimExecution.from_ssp_file(str(ssp))
-    index = {s.name.decode(): s.index for s in execution.slave_infos()}
-    refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for n, i in index.items()}
-    observer = CosimObserver.create_last_value()
-    execution.add_observer(observer=observer)
-    manipulator = CosimManipulator.create_override()
-    execution.add_manipulator(manipulator=manipulator)
-    force = refs["rotor"]["nde.Fz"]
-    endpoints = [c.split(".", 1) for c in columns]
-    rows = []
-    for k in range(STEPS):
-        if k in (0, PULSE_STEPS):
-            manipulator.slave_real_values(slave_index=index["rotor"], variable_references=[force], values=[PULSE if k == 0 else 0.0])
-        assert execution.step(step_count=1), f"libcosim step {k} failed"
-        rows.append([observer.last_real_values(slave_index=index[i], variable_references=[refs[i][v]])[0] for i, v in endpoints])
-    assert execution.status().current_time == STEPS * 100_000  # ns: the SSD's 0.1 ms step
-    return np.array(rows)
+    pulse = {0: [("rotor.nde.Fz", PULSE)], PULSE_STEPS: [("rotor.nde.Fz", 0.0)]}
+    rows, end_ns = rig_scenarios.run_in_libcosim(ssp, STEPS, columns, pulse)
+    assert end_ns == STEPS * 100_000  # ns: the SSD's 0.1 ms step
+    return rows
 
 
 @pytest.mark.parametrize("name", ["rig_pd", "rig_hinf_hard", "rig_hinf_soft"])

@@ -29,6 +29,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 SSP = ROOT / "target" / "ssp"
 sys.path.insert(0, str(ROOT / "scripts"))
+import rig_scenarios  # noqa: E402
 
 DURATION = 0.1
 STEPS = 1000  # of 0.1 ms, the SSD's step size
@@ -44,14 +45,7 @@ RELATIVE_BOUND = 1e-9
 
 
 def open_in_libcosim(name):
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-
-    log_output_level(CosimLogLevel.WARNING)
-    execution = CosimExecution.from_ssp_file(str(SSP / f"{name}.ssp"))
-    index = {s.name.decode(): s.index for s in execution.slave_infos()}
-    refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for n, i in index.items()}
-    return execution, index, refs
+    return rig_scenarios.load_ssp(SSP / f"{name}.ssp")
 
 
 def test_libcosim_runs_the_rig_pd_ssp_as_the_hand_wired_loop():
@@ -171,3 +165,185 @@ def test_each_ssp_carries_the_built_fmus_once(name, controller):
         for resource in (n for n in names if n.startswith("resources/")):
             fmu = ROOT / "target" / "fmu" / Path(resource).name
             assert archive.read(resource) == fmu.read_bytes(), resource
+
+
+# --- The node-15 auxiliary bearing in the rig systems (rig_contact_rotor.fmu) ---
+#
+# The bearing is integrated in the rotor FMU (configs/rig-contact.toml), so the contact's slip
+# speed (2.19) is the rotor's own input Omega: one speed, whichever master sets it (docs/SYSTEMS.md,
+# "Speed"). The tests below hold a force that presses node 15 into the ring (it chatters on it:
+# 76 % of the steps end in contact) and ramp Omega through zero, step by step as
+# scripts/scenario_runup.py does, where the friction force tanh(v_rel / v_eps) is not saturated
+# and so depends on the speed: the contact force the FMU reports must be the negated (2.21) with
+# the speed the rotor has in that step.
+
+CONTACT_STATION = "nde"
+CONTACT_RECORDED = ["rotor.Omega"] + [f"rotor.{CONTACT_STATION}.{v}" for v in ("rz", "ry", "vz", "vy", "Fcz", "Fcy", "Fr")]
+PRESS = 400.0  # [N] held at nde: the contact-free static deflection would be beyond the clearance
+RAMP_START, RAMP_STEPS, RAMP_FROM, RAMP_TO = 1000, 1000, -4.0, 4.0  # from 0.1 s over 0.1 s [rad/s]
+# |R_s Omega| < 3 v_eps (friction below 99 % of Coulomb) for |Omega| < 1.2 rad/s: 30 % of the ramp.
+
+
+def rig_contact_parameters():
+    """mu, R_s, v_eps of the rig's auxiliary bearing: configs/rig-contact.toml, and the defaults
+    of rotorsim::contact (docs/ROTOR_CONFIG.md) for the keys it leaves out."""
+    import tomllib
+
+    with open(ROOT / "configs" / "rig-contact.toml", "rb") as fh:
+        contact = next(c for c in tomllib.load(fh)["model"]["contacts"] if c["station"] == CONTACT_STATION)
+    return contact.get("mu", 0.15), contact.get("R_s", 0.025), contact.get("v_eps", 0.01)
+
+
+def speed_ramp():
+    """{step: Omega} for every step of the ramp (set before the step, held over it)."""
+    return {RAMP_START + k: RAMP_FROM + (RAMP_TO - RAMP_FROM) * (k + 0.5) / RAMP_STEPS for k in range(RAMP_STEPS)}
+
+
+def contact_force_from_the_rotor_speed(rows, omega):
+    """The force on the rotor at the auxiliary bearing from the recorded orbit, the FMU's radial
+    force and the speed `omega`: F = -F_cr n + F_ct t, F_ct = mu F_cr tanh(v_rel / v_eps),
+    v_rel = R_s Omega - v_z sin theta + v_y cos theta (docs/CONTACT.md, (2.18)-(2.21))."""
+    mu, radius, v_eps = rig_contact_parameters()
+    _, rz, ry, vz, vy, _, _, fr = rows.T
+    theta = np.arctan2(ry, rz)
+    slip = radius * omega - vz * np.sin(theta) + vy * np.cos(theta)
+    tangential = mu * fr * np.tanh(slip / v_eps)
+    return -fr * np.cos(theta) + tangential * np.sin(theta), -fr * np.sin(theta) - tangential * np.cos(theta)
+
+
+def check_contact_follows_the_speed(rows):
+    """rows: CONTACT_RECORDED after every step from step 0 (row k after step k)."""
+    ramp = speed_ramp()
+    steps = np.arange(len(rows))
+
+    def held(k):  # the speed over step k: the last one set at or before it
+        return ramp[min(max(k, RAMP_START), RAMP_START + RAMP_STEPS - 1)] if k >= RAMP_START else RAMP_FROM
+
+    set_speed = np.array([held(k) for k in steps])
+    in_ramp = (steps >= RAMP_START) & (steps < RAMP_START + RAMP_STEPS)
+    # The rotor holds the speed the master set (the run starts at RAMP_FROM, set at step 0).
+    np.testing.assert_array_equal(rows[:, 0], set_speed)
+    touching = in_ramp & (rows[:, 7] > 0)
+    slip_dependent = touching & (np.abs(set_speed) < 1.2)
+    assert touching.sum() > 0.5 * RAMP_STEPS and slip_dependent.sum() > 100  # the test is not vacuous
+    fz, fy = contact_force_from_the_rotor_speed(rows[touching], set_speed[touching])
+    scale = rows[touching, 7].max()
+    # The same formula from the same doubles: rounding (1e-9 of the peak radial force, 2.8 kN;
+    # measured 1.1e-13 N in both masters).
+    assert np.abs(rows[touching, 5] - fz).max() <= 1e-9 * scale
+    assert np.abs(rows[touching, 6] - fy).max() <= 1e-9 * scale
+    # ... and the check would see a contact that lagged one step behind the rotor's speed (0.008
+    # rad/s, 2e-4 m/s of slip = 0.02 v_eps): its force differs by far more than the bound
+    # (measured 0.24 N; a contact left at Omega = 0 would be off by 122 N).
+    lagged = np.array([held(k - 1) for k in steps])
+    fz_lagged, _ = contact_force_from_the_rotor_speed(rows[touching], lagged[touching])
+    assert np.abs(rows[touching, 5] - fz_lagged).max() > 1e3 * 1e-9 * scale
+
+
+def test_the_auxiliary_bearing_slips_at_the_rotor_speed_in_rotorfmu_simulate(tmp_path):
+    import subprocess
+
+    out = tmp_path / "ramp.csv"
+    args = [str(ROOT / "target" / "release" / "rotorfmu"), "simulate", str(SSP / "rig_pd.ssp"), "--stop", "0.25", "--out", str(out),
+            "--record", ",".join(CONTACT_RECORDED), "--change", f"0:rotor.nde.Fz={PRESS}", "--change", f"0:rotor.Omega={RAMP_FROM!r}"]
+    for k, omega in speed_ramp().items():
+        args += ["--change", f"{k * 1e-4:.4f}:rotor.Omega={omega!r}"]
+    subprocess.run(args, check=True, capture_output=True)
+    rows = np.loadtxt(out, delimiter=",", skiprows=1)[1:, 1:]  # row 0 is after initialization
+    check_contact_follows_the_speed(rows)
+
+
+def test_the_auxiliary_bearing_slips_at_the_rotor_speed_in_libcosim():
+    changes = {0: [("rotor.nde.Fz", PRESS), ("rotor.Omega", RAMP_FROM)]}
+    for k, omega in speed_ramp().items():
+        changes.setdefault(k, []).append(("rotor.Omega", omega))
+    rows, _ = rig_scenarios.run_in_libcosim(SSP / "rig_pd.ssp", 2500, CONTACT_RECORDED, changes)
+    check_contact_follows_the_speed(rows)
+
+
+# --- A physically wrong wiring is caught ---
+#
+# `rotorfmu system` refuses unknown ports, unit and causality mismatches, double drives and
+# swapped axis letters (rotorfmu/tests/system.rs, on small FMUs it writes itself); here on the
+# real rig. Two wrong wirings pass those checks, because every port, unit and axis letter is
+# right: a bearing wired to the other bearing's station, and a connection left out (the input
+# keeps its start value 0: a warning). rig_scenarios.open_ssp, which every rig scenario opens its
+# system with, refuses both (rig_scenarios.rig_wiring_problems).
+
+ROTORFMU = ROOT / "target" / "release" / "rotorfmu"
+
+
+def export_rig_pd(tmp_path, edit):
+    """configs/systems/rig_pd.toml with `edit` applied to its text, exported to tmp_path:
+    (completed process, SSP path)."""
+    import subprocess
+
+    text = (ROOT / "configs" / "systems" / "rig_pd.toml").read_text()
+    text = text.replace('"../../target/fmu/', f'"{ROOT / "target" / "fmu"}/')
+    edited = edit(text)
+    assert edited != text  # the edit applied
+    description, ssp = tmp_path / "rig_pd.toml", tmp_path / "rig_pd.ssp"
+    description.write_text(edited)
+    return subprocess.run([str(ROTORFMU), "system", str(description), "-o", str(ssp)], capture_output=True, text=True), ssp
+
+
+def test_swapped_axes_at_a_bearing_are_refused_at_export(tmp_path):
+    def swap(text):
+        return text.replace('"rotor.amb_nde.rz -> amb_nde.rz"', '"rotor.amb_nde.rz -> amb_nde.ry"').replace(
+            '"rotor.amb_nde.ry -> amb_nde.ry"', '"rotor.amb_nde.ry -> amb_nde.rz"')
+
+    done, ssp = export_rig_pd(tmp_path, swap)
+    assert done.returncode != 0 and not ssp.exists()
+    # Each crossed connection is named, with the reason.
+    assert '"rotor.amb_nde.rz" -> "amb_nde.ry"' in done.stderr and '"rotor.amb_nde.ry" -> "amb_nde.rz"' in done.stderr
+    assert done.stderr.count("swapped axes?") == 2
+
+
+def test_a_bearing_wired_to_the_other_station_is_refused_by_open_ssp(tmp_path):
+    def cross(text):
+        # amb_nde measures the driven-end magnet's journal and amb_de the non-driven one's: every
+        # port exists, every axis letter matches.
+        return text.replace('"rotor.amb_de.rz -> amb_de.rz"', '"rotor.amb_nde.rz -> amb_de.rz"').replace(
+            '"rotor.amb_nde.rz -> amb_nde.rz"', '"rotor.amb_de.rz -> amb_nde.rz"')
+
+    done, ssp = export_rig_pd(tmp_path, cross)
+    assert done.returncode == 0, done.stderr  # the export's checks cannot see it
+    with pytest.raises(ValueError) as refused:
+        rig_scenarios.open_ssp(ssp)
+    assert "rotor.amb_de.rz -> amb_de.rz" in str(refused.value) and "rotor.amb_nde.rz -> amb_nde.rz" in str(refused.value)
+
+
+def test_a_missing_bearing_force_is_warned_at_export_and_refused_by_open_ssp(tmp_path):
+    done, ssp = export_rig_pd(tmp_path, lambda text: text.replace('    "amb_de.Fz -> rotor.amb_de.Fz",\n', ""))
+    assert done.returncode == 0, done.stderr
+    # The warning lists the rotor input left at its start value (so it is not silent) ...
+    assert "amb_de.Fz = 0" in done.stderr
+    # ... and the rig scenarios refuse to run it.
+    with pytest.raises(ValueError, match=r"amb_de\.Fz -> rotor\.amb_de\.Fz"):
+        rig_scenarios.open_ssp(ssp)
+
+
+@pytest.mark.parametrize("name", ["rig_pd", "rig_hinf_hard", "rig_hinf_soft"])
+def test_each_rig_ssp_has_the_auxiliary_bearing_at_node_15(name):
+    """The rotor each rig SSP carries has its auxiliary bearing at the non-driven end, node 15 (the
+    shaft's last node), with the clearance of configs/rig-contact.toml, and its contact outputs; the
+    standard systems' wiring passes open_ssp's check."""
+    import io
+    import tomllib
+    import zipfile
+
+    with zipfile.ZipFile(SSP / f"{name}.ssp") as archive:
+        with zipfile.ZipFile(io.BytesIO(archive.read("resources/rig_contact_rotor.fmu"))) as fmu:
+            model = tomllib.loads(fmu.read("resources/description.toml").decode())["model"]
+            description = fmu.read("modelDescription.xml").decode()
+    with open(ROOT / "configs" / "rig-contact.toml", "rb") as fh:
+        expected = tomllib.load(fh)["model"]["contacts"]
+    assert model["contacts"] == expected and [c["station"] for c in expected] == ["nde"]
+    station = next(s for s in model["stations"] if s["name"] == "nde")
+    nodes = 1 + sum(segment.get("elements", 1) for segment in model["shaft"])
+    assert station["node"] == nodes == 15
+    assert model["contacts"][0]["clearance"] == rig_scenarios.AUX_CLEARANCE == 0.825e-3
+    for output in ("nde.Fcz", "nde.Fcy", "nde.Fr", "nde.in_contact"):
+        assert f'name="{output}"' in description, output
+    opened = rig_scenarios.open_ssp(SSP / f"{name}.ssp")
+    assert opened.has_aux_bearing

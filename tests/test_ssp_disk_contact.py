@@ -29,25 +29,8 @@ OUTPUTS = ["rotor.aux.rz", "rotor.aux.ry", "contact.Fz", "contact.Fy"]
 
 
 def run_libcosim():
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
-
-    log_output_level(CosimLogLevel.WARNING)
-    execution = CosimExecution.from_ssp_file(str(SSP))
-    index = {s.name.decode(): s.index for s in execution.slave_infos()}
-    refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for n, i in index.items()}
-    observer = CosimObserver.create_last_value()
-    execution.add_observer(observer=observer)
-    rows = []
-    for _ in range(int(round(STOP / STEP))):
-        assert execution.step(step_count=1)
-        row = []
-        for name in OUTPUTS:
-            instance, variable = name.split(".", 1)
-            row += observer.last_real_values(slave_index=index[instance], variable_references=[refs[instance][variable]])
-        rows.append(row)
-    return np.array(rows)
+    rows, _ = rig_scenarios.run_in_libcosim(SSP, int(round(STOP / STEP)), OUTPUTS)
+    return rows
 
 
 def run_rotorfmu(tmp_path):

@@ -53,29 +53,11 @@ def run_runner(tmp_path, stop, with_shake=True):
 
 
 def run_libcosim(stop):
-    from libcosimpy.CosimManipulator import CosimManipulator
-    from libcosimpy.CosimObserver import CosimObserver
-
-    opened = rig_scenarios.open_ssp(SSP)
-    execution, index, refs = opened.execution, opened.index, opened.refs
-    observer = CosimObserver.create_last_value()
-    execution.add_observer(observer=observer)
-    manipulator = CosimManipulator.create_override()
-    execution.add_manipulator(manipulator=manipulator)
-    changes = {int(round(t / STEP)): (rz, vz) for t, rz, vz in shake()}
-    rotor = index["rotor"]
-    base = [refs["rotor"]["base.rz"], refs["rotor"]["base.vz"]]
-    rows = []
-    for k in range(int(round(stop / STEP))):
-        if k in changes:
-            manipulator.slave_real_values(slave_index=rotor, variable_references=base, values=list(changes[k]))
-        assert execution.step(step_count=1), f"step {k}"
-        row = [(k + 1) * STEP]
-        for name in RECORDED:
-            instance, variable = name.split(".", 1)
-            row += observer.last_real_values(slave_index=index[instance], variable_references=[refs[instance][variable]])
-        rows.append(row)
-    return np.array(rows)
+    """The shaken run in libcosim: (time, RECORDED) after every step."""
+    changes = {int(round(t / STEP)): [("rotor.base.rz", rz), ("rotor.base.vz", vz)] for t, rz, vz in shake()}
+    steps = int(round(stop / STEP))
+    rows, _ = rig_scenarios.run_in_libcosim(SSP, steps, RECORDED, changes)
+    return np.column_stack([STEP * np.arange(1, steps + 1), rows])
 
 
 @pytest.fixture(scope="module")
@@ -145,28 +127,8 @@ def disk_run(tmp_path_factory):
 
 
 def test_disk_recovery_in_libcosim_equals_the_runner(disk_run):
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimManipulator import CosimManipulator
-    from libcosimpy.CosimObserver import CosimObserver
-
-    execution = CosimExecution.from_ssp_file(str(DISK_SSP))
-    index = {s.name.decode(): s.index for s in execution.slave_infos()}
-    refs = {n: {v.name.decode(): v.reference for v in execution.slave_variables(i)} for n, i in index.items()}
-    observer = CosimObserver.create_last_value()
-    execution.add_observer(observer=observer)
-    manipulator = CosimManipulator.create_override()
-    execution.add_manipulator(manipulator=manipulator)
-    rows = []
-    for k in range(int(round(DISK_STOP / STEP))):
-        if k == 5000:  # t = 0.5 s
-            manipulator.slave_real_values(slave_index=index["rotor"], variable_references=[refs["rotor"]["disk.eps"]], values=[4e-4])
-        assert execution.step(step_count=1), f"step {k}"
-        row = []
-        for name in DISK_RECORDED:
-            instance, variable = name.split(".", 1)
-            row += observer.last_real_values(slave_index=index[instance], variable_references=[refs[instance][variable]])
-        rows.append(row)
-    rows = np.array(rows)
+    # The mass loss at t = 0.5 s: before step 5000.
+    rows, _ = rig_scenarios.run_in_libcosim(DISK_SSP, int(round(DISK_STOP / STEP)), DISK_RECORDED, {5000: [("rotor.disk.eps", 4e-4)]})
     ours = disk_run[1:, 1:]
     assert ours.shape == rows.shape
     for column, name in enumerate(DISK_RECORDED):
