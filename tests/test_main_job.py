@@ -107,13 +107,42 @@ def test_the_pd_response_scales_linearly_with_the_mass_loss(pd_run):
 
 def test_a_run_that_leaves_the_air_gap_is_reported_unstable_not_raised():
     # 10 times the thesis's mass loss throws the non-driven end (0.36 mm for 200 g cm) past the
-    # 1.2 mm air gap.
-    run = rig_scenarios.run_mass_loss(rig_scenarios.DEFAULT_SYSTEM, OMEGA, DURATION, MASS_LOSS_TIME,
+    # 1.2 mm air gap in the contact-free rig (the hand-wired rig_rotor.fmu: the rig SSPs' rotor has
+    # the node-15 auxiliary bearing, which catches it: next test).
+    import simulate_rig
+
+    execution, index, refs = simulate_rig.wire_rig_by_hand("rig_pd")
+    contact_free = rig_scenarios.OpenedSystem(execution, index, refs, simulate_rig.STEP_NS * 1e-9, "pd", "hand-wired")
+    run = rig_scenarios.run_mass_loss(opened=contact_free, omega=OMEGA, duration=DURATION, mass_loss_time=MASS_LOSS_TIME,
                                       mass_loss=10 * rig_scenarios.MASS_LOSS_KG_M, progress=False)
     assert run.status == "unstable"
     assert "air gap" in run.reason
     assert MASS_LOSS_TIME < run.time[-1] < DURATION  # it stopped where it left the gap
     assert np.abs(run.values[-1, : len(rig_scenarios.ROTOR_OUTPUTS)]).max() > rig_scenarios.AIR_GAP
+    assert run.contact_force is None
+
+
+def test_the_auxiliary_bearing_catches_the_non_driven_end():
+    """The same 10-fold mass loss on rig_pd.ssp: node 15 runs into its 0.825 mm auxiliary bearing
+    and stays there, the magnets inside their air gap. The penetration stays that of the
+    Keogh-Cole law (2.17) at the forces reached (docs/CONTACT.md: 10 um at 10.6 kN, 50 um at
+    75 kN; measured 11.4 kN and 0.836 mm at most): below 20 um beyond the clearance."""
+    run = rig_scenarios.run_mass_loss(rig_scenarios.DEFAULT_SYSTEM, OMEGA, DURATION, MASS_LOSS_TIME,
+                                      mass_loss=10 * rig_scenarios.MASS_LOSS_KG_M, progress=False)
+    assert run.status == "ok", run.reason
+    touching = run.contact_force > 0
+    assert not touching[run.time <= MASS_LOSS_TIME].any()  # balanced: no contact before the loss
+    assert touching.sum() > 100 and run.contact_force.max() > 1e3
+    assert rig_scenarios.AUX_CLEARANCE < run.radius("nde").max() < rig_scenarios.AUX_CLEARANCE + 20e-6
+    assert max(run.radius(s).max() for s in ("amb_de", "amb_nde")) < rig_scenarios.AIR_GAP
+    assert "in contact" in rig_scenarios.summary(run)
+
+
+def test_the_main_job_does_not_touch_the_auxiliary_bearing(pd_run):
+    # PD at 125 rad/s, 200 g cm: the orbit (0.36 mm at node 15) stays well inside the clearance,
+    # so the run equals the contact-free rig (test_the_ssp_run_equals_the_hand_wired_loop).
+    assert pd_run.contact_force is not None and not (pd_run.contact_force > 0).any()
+    assert pd_run.radius("nde").max() < 0.5 * rig_scenarios.AUX_CLEARANCE
 
 
 def test_the_scenario_script_compares_the_three_controllers_at_both_speeds(tmp_path):
