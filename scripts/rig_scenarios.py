@@ -11,7 +11,8 @@ The main job (`scripts/run-rig` runs this file after building the FMUs and SSPs)
 
 writes mass_loss.csv (time, sensor, bearing and non-driven-end displacements rz/ry, the four
 coil currents), displacement.png (over time) and orbits.png (ry against rz before and after the
-mass loss) into the output folder, and prints the real-time factor and the steady orbit
+mass loss) into the output folder, and prints the real-time factor, whether the non-driven end
+touched its auxiliary bearing (node 15, inside the rig SSPs' rotor FMU) and the steady orbit
 amplitudes. scripts/scenario_mass_loss.py runs the same code for PD and both H-infinity
 controllers at 125 and 151 rad/s.
 """
