@@ -4,7 +4,7 @@ the same four FMUs.
 
 Both masters step the same FMUs with the same 0.1 ms communication step and pass outputs to inputs
 between steps (libcosim's fixed-step algorithm, fmpy's simulate_ssp loop), so a correct SSP gives
-the hand-wired answer to rounding; observed: identical in libcosim, 4e-19 m in fmpy (of a 0.47 mm
+the hand-wired answer to rounding; observed: identical in libcosim, 2e-19 m in fmpy (of a 0.29 mm
 peak). The bound, 1e-9 of the peak, would catch any wiring, parameter or step-size mistake: a
 single swapped axis, i_g left at its 0.65 A, or another step size moves the answer by percent.
 
