@@ -3,26 +3,12 @@
 //! a communication step that is not a multiple of the sample period, the direct feedthrough of a
 //! continuous law, and stepping without heap allocation.
 
-#[path = "../../fmi2-export/tests/common/fmu_loader.rs"]
-mod fmu_loader;
-#[path = "../../fmu-amb/tests/common/alloc_counter.rs"]
-mod alloc_counter;
+mod common;
 
-use fmu_loader::{library_path, FmuInstance};
-use rotorsim::controller::{Controller, ControllerConfig};
+use common::{alloc_counter, fmu, library};
 
 fn rig_pd() -> String {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    std::fs::read_to_string(root.join("configs/rig-pd-controller.toml")).unwrap()
-}
-
-fn library(text: &str) -> Controller {
-    let table: toml::Table = toml::from_str(text).unwrap();
-    Controller::new(&table["model"].clone().try_into::<ControllerConfig>().unwrap()).unwrap()
-}
-
-fn fmu(text: &str) -> FmuInstance {
-    FmuInstance::instantiate(&library_path("CONTROLLER_FMU_SO", "libfmu_controller.so"), Some(text))
+    common::config("rig-pd-controller.toml")
 }
 
 fn signal(k: usize) -> [[f64; 2]; 2] {

@@ -4,26 +4,12 @@
 //! for bit, at a communication step equal to the sample period and at one that is not a
 //! multiple of it; a non-finite rotor angle refused with an error; no allocation while stepping.
 
-#[path = "../../fmi2-export/tests/common/fmu_loader.rs"]
-mod fmu_loader;
-#[path = "../../fmu-amb/tests/common/alloc_counter.rs"]
-mod alloc_counter;
+mod common;
 
-use fmu_loader::{library_path, FmuInstance};
-use rotorsim::controller::{Controller, ControllerConfig};
+use common::{alloc_counter, fmu, library};
 
 fn disk_recovery() -> String {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    std::fs::read_to_string(root.join("configs/disk-recovery-controller.toml")).unwrap()
-}
-
-fn library(text: &str) -> Controller {
-    let table: toml::Table = toml::from_str(text).unwrap();
-    Controller::new(&table["model"].clone().try_into::<ControllerConfig>().unwrap()).unwrap()
-}
-
-fn fmu(text: &str) -> FmuInstance {
-    FmuInstance::instantiate(&library_path("CONTROLLER_FMU_SO", "libfmu_controller.so"), Some(text))
+    common::config("disk-recovery-controller.toml")
 }
 
 /// A rub at the rotating-frame angle 0.3 rad, |w| = 0.78 mm > s_t, at Omega = 180 rad/s: the
