@@ -37,7 +37,11 @@ Prediction (thesis (5.10), (5.11a)): F_r = -F_d at node 15, F_r = -H_r F_d throu
 phase = angle(F_d) + pi and angle(F_d) + angle(H_r) + pi; amplitudes |F_d| and |H_r| |F_d|.
 
     .venv/bin/python scripts/recovery_map.py [--grid NA NP] [--duration 1.75] [--workers 2]
-        [--stations nde amb_nde] [--out target/recovery_map]
+        [--stations nde amb_nde] [--speed 151|226] [--out target/recovery_map]
+
+`--speed 226` is thesis Figure 5.12: eps = 0.285 mm on disk4 and the base shake of
+RIG_SCENARIOS["rig226"] (0.6 mm, 36 Hz at 0.25 s; a 20 Hz shake bounces the rotor only once at
+this speed), the same schedule and classes; output by default in target/recovery_map_226.
 
 writes recovery_map.csv and recovery_map.png (Fig. 5.11 style: one panel per station, amplitude
 over phase, a marker per class) and prints the optimum found vs predicted. The sweep runs through
@@ -66,6 +70,13 @@ OMEGA = 151.0
 EPS_DISK4 = 0.4e-3
 DISK4_MASS = 12.95  # configs/rig-contact.toml, disk4 [kg]
 SHAKE = (0.25, 0.4e-3, 20.0)  # t0 [s], amplitude [m], frequency [Hz]: RIG_SCENARIOS["rig151"]
+# The two speeds of thesis 5.3.3 (Figs. 5.11, 5.12): eps on disk4 [m] and the base shake that
+# starts the contact mode, as RIG_SCENARIOS of scripts/scenario_recovery.py (at 226 rad/s a
+# 20 Hz shake bounces the rotor once and it comes off; 0.6 mm at 36 Hz leaves it in contact).
+SPEEDS = {
+    151.0: {"eps": EPS_DISK4, "shake": SHAKE, "figure": "5.11"},
+    226.0: {"eps": 0.285e-3, "shake": (0.25, 0.6e-3, 36.0), "figure": "5.12"},
+}
 # The thesis's timing (5.3.3); a point may override any of these (the test shortens them).
 SCHEDULE = {"t_ramp0": 0.75, "t_ramp1": 1.0, "t_eval0": 1.5, "t_eval1": 1.75}
 STATIONS = {"nde": "node 15 (contact node)", "amb_nde": "node 12 (magnetic bearing)"}
@@ -110,6 +121,8 @@ def simulate(params, duration, record=None):
     omega = float(params.get("Omega", OMEGA))
     eps = float(params.get("eps", EPS_DISK4))
     shake = params.get("shake", SHAKE)
+    if "shake_amplitude" in params:  # a grid point's scalar columns (a CSV cell holds no tuple)
+        shake = (SHAKE[0], float(params["shake_amplitude"]), float(params["shake_frequency"]))
     sched = {k: float(params.get(k, v)) for k, v in SCHEDULE.items()}
     if not sched["t_ramp0"] <= sched["t_ramp1"] <= sched["t_eval0"] < sched["t_eval1"]:
         raise ValueError(f"schedule {sched}: need t_ramp0 <= t_ramp1 <= t_eval0 < t_eval1")
@@ -224,11 +237,12 @@ def recovery_point(params, duration):
     return simulate(params, duration)
 
 
-def grid(n_amp, n_phase, stations=tuple(STATIONS), amp_max=None, schedule=None):
+def grid(n_amp, n_phase, stations=tuple(STATIONS), amp_max=None, schedule=None, omega=OMEGA):
     """n_amp amplitudes evenly spaced in (0, amp_max[station]] x n_phase phases in [0, 2 pi) per
-    station. Default amp_max: 2.2 |F_d| at node 15 and 2.2 |H_r| |F_d| through node 12 (the
-    predicted optimal force times 2.2)."""
-    pred = prediction()
+    station, at the speed `omega` (a key of SPEEDS). Default amp_max: 2.2 |F_d| at node 15 and
+    2.2 |H_r| |F_d| through node 12 (the predicted optimal force times 2.2)."""
+    case = speed_case(omega)
+    pred = prediction(omega, case["eps"])
     points = []
     for station in stations:
         top = (amp_max or {}).get(station, 2.2 * pred[station]["amplitude"])
@@ -236,9 +250,19 @@ def grid(n_amp, n_phase, stations=tuple(STATIONS), amp_max=None, schedule=None):
             for j in range(n_phase):
                 p = {"index": len(points), "station": station, "amplitude": top * (i + 1) / n_amp,
                      "phase": 2.0 * math.pi * j / n_phase}
+                if omega != OMEGA:  # the 151 rad/s points keep their columns (the CSV of Fig. 5.11)
+                    p.update({"Omega": omega, "eps": case["eps"], "shake_amplitude": case["shake"][1],
+                              "shake_frequency": case["shake"][2]})
                 p.update(schedule or {})
                 points.append(p)
     return points
+
+
+def speed_case(omega):
+    for speed, case in SPEEDS.items():
+        if abs(speed - omega) < 1e-9:
+            return case
+    raise ValueError(f"speed {omega} rad/s: the map is set up for {sorted(SPEEDS)} rad/s (thesis 5.3.3)")
 
 
 def recovery_grid(args):
@@ -287,8 +311,15 @@ def prediction(omega=OMEGA, eps=EPS_DISK4):
     return _PREDICTION[key]
 
 
-THESIS = {"nde": {"phase": math.pi, "note": "|F_r| = |F_d|, angle pi"},
-          "amb_nde": {"phase": 3.61, "note": "(5.11a) 3.61 rad, 3-4 times the node-15 minimum force"}}
+# The thesis's optimal phases (5.3.3): at the contact node pi (F_r = -F_d), through the magnetic
+# bearing (5.11a) 3.61 rad at 151 rad/s and (5.11b) 3.01 rad at 226 rad/s.
+THESIS_BY_SPEED = {
+    151.0: {"nde": {"phase": math.pi, "note": "|F_r| = |F_d|, angle pi"},
+            "amb_nde": {"phase": 3.61, "note": "(5.11a) 3.61 rad, 3-4 times the node-15 minimum force"}},
+    226.0: {"nde": {"phase": math.pi, "note": "|F_r| = |F_d| (189 N), angle pi"},
+            "amb_nde": {"phase": 3.01, "note": "(5.11b) 3.01 rad, 3-4 times the node-15 minimum force"}},
+}
+THESIS = THESIS_BY_SPEED[OMEGA]
 
 
 def optimum(rows, station, near_amplitude=None):
@@ -323,7 +354,7 @@ def row_centre(rec, ok, near_amplitude):
     return {"row_amplitude": row, "row_phase": mean, "row_phases": sorted(phases)}
 
 
-def plot(rows, path, pred):
+def plot(rows, path, pred, omega=OMEGA):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -350,14 +381,14 @@ def plot(rows, path, pred):
         if o:
             ax.plot([cmath.phase(o["centre"]) % (2 * math.pi) / math.pi], [abs(o["centre"])], "gD", ms=8,
                     label="centre of the recovery region")
-        ax.axvline(THESIS[station]["phase"] / math.pi, color="b", ls="--", lw=0.9, label="thesis optimal phase")
+        ax.axvline(THESIS_BY_SPEED[omega][station]["phase"] / math.pi, color="b", ls="--", lw=0.9, label="thesis optimal phase")
         ax.set_xlim(-0.05, 2.0)
         ax.set_xlabel("angle(F_r) from the unbalance [pi rad]")
         ax.set_ylabel("|F_r| [N]")
         ax.set_title(f"F_r at {STATIONS[station]}", fontsize=10)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    fig.suptitle(f"Recovery map, rig PD, Omega = {OMEGA:g} rad/s (thesis Fig. 5.11)", fontsize=10)
+    fig.suptitle(f"Recovery map, rig PD, Omega = {omega:g} rad/s (thesis Fig. {speed_case(omega)['figure']})", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
     plt.close(fig)
@@ -368,17 +399,20 @@ def main(argv=None):
     ap.add_argument("--grid", type=int, nargs=2, default=(16, 20), metavar=("NA", "NP"), help="amplitudes x phases per station")
     ap.add_argument("--duration", type=float, default=SCHEDULE["t_eval1"], help="simulated seconds per point")
     ap.add_argument("--stations", nargs="+", default=list(STATIONS), choices=list(STATIONS))
+    ap.add_argument("--speed", type=float, default=OMEGA, choices=sorted(SPEEDS),
+                    help="Omega [rad/s]: 151 (Fig. 5.11, eps 0.4 mm) or 226 (Fig. 5.12, eps 0.285 mm)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--retries", type=int, default=2)
     ap.add_argument("--scheduler", help="a running Dask scheduler (default: a local cluster)")
-    ap.add_argument("--out", default=str(ROOT / "target" / "recovery_map"))
+    ap.add_argument("--out", help="output folder (default target/recovery_map, target/recovery_map_226 at 226 rad/s)")
     ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
     if args.duration < SCHEDULE["t_eval1"]:
         ap.error(f"--duration {args.duration}: must reach the end of the assessment window, {SCHEDULE['t_eval1']} s")
-    pred = prediction()
-    points = grid(*args.grid, stations=args.stations)
-    out = Path(args.out)
+    omega = args.speed
+    pred = prediction(omega, speed_case(omega)["eps"])
+    points = grid(*args.grid, stations=args.stations, omega=omega)
+    out = Path(args.out or ROOT / "target" / ("recovery_map" if omega == OMEGA else f"recovery_map_{omega:g}"))
     out.mkdir(parents=True, exist_ok=True)
     os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(Path(__file__).resolve().parent), os.environ.get("PYTHONPATH")]))
     client, cluster = sweep.make_client(args.scheduler, args.workers)
@@ -394,11 +428,11 @@ def main(argv=None):
         if cluster is not None:
             cluster.close()
     sweep.write_csv(rows, out / "recovery_map.csv")
-    plot(rows, out / "recovery_map.png", pred)
+    plot(rows, out / "recovery_map.png", pred, omega)
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{len(rows)} points of {args.duration} s in {wall:.0f} s wall clock; {len(failed)} failed; wrote "
           f"{out / 'recovery_map.csv'} and {out / 'recovery_map.png'}")
-    print(f"model: F_u = {pred['F_u']:.1f} N, F_d = {abs(pred['F_d']):.1f} N at {cmath.phase(pred['F_d']):+.3f} rad, "
+    print(f"Omega = {omega:g} rad/s, model: F_u = {pred['F_u']:.1f} N, F_d = {abs(pred['F_d']):.1f} N at {cmath.phase(pred['F_d']):+.3f} rad, "
           f"H_r = {abs(pred['H_r']):.3f} e^j{cmath.phase(pred['H_r']):.3f}")
     for station in args.stations:
         p = pred[station]
@@ -408,7 +442,7 @@ def main(argv=None):
                  f"{cmath.phase(o['centre']) % (2 * math.pi):.2f} rad ({o['n_recovered']}/{o['n']} recover, "
                  f"{o['n_air_gap']} reach the AMB air gap); at {o['row_amplitude']:.1f} N the recovering phases are "
                  f"{[round(x, 2) for x in o['row_phases']]}, centre {o['row_phase'] if o['row_phase'] is None else round(o['row_phase'], 2)} rad") if o else "no point recovers"
-        print(f"{station}: {found}; predicted |F_r| = {p['amplitude']:.1f} N at {p['phase']:.2f} rad; thesis {THESIS[station]['note']}")
+        print(f"{station}: {found}; predicted |F_r| = {p['amplitude']:.1f} N at {p['phase']:.2f} rad; thesis {THESIS_BY_SPEED[omega][station]['note']}")
     return 1 if failed else 0
 
 
