@@ -157,6 +157,52 @@ def disk_contact_inputs():
     return events_table(names, {"Omega": 180.0, "disk.eps": 0.0, "disk.Fz": 0.0}, events, 0.15)
 
 
+# The recovery controllers' synthetic contact mode (recovery_inputs). The state machine's timing
+# (docs/RECOVERY.md): windows of 512 samples at 2048 Hz, [0.375 k, 0.375 k + 0.25) s, each
+# evaluated at its end; nothing is sampled in the gaps, where the synthetic orbit changes.
+RECOVERY_STEP = 1.0 / 2048.0     # one recovery sample per communication step (docs/RECOVERY.md: h <= 1/2048 s)
+RECOVERY_STOP = 1.875            # window 5 ends at 1.75 s: recovered; then 0.125 s of the held force (whole steps)
+CONTACT_PHASES = (0.6, 2.6)      # rotating-frame contact point [rad], before and after 0.6875 s
+CONTACT_JUMP = 0.6875            # the middle of the gap after window 2 (0.625 .. 0.75 s)
+CONTACT_END = 1.4375             # the middle of the gap after window 4 (1.375 .. 1.5 s)
+
+
+def recovery_orbit(t, omega):
+    """(rz, ry, phi) at time t of a synthetic periodic contact mode seen by a recovery controller
+    (a controller FMU alone sees only its inputs; no rotor, no closed loop). In the rotating frame
+    w = (rz + j ry) e^{-j phi}, phi = omega t, the journal bounces against the bearing at a fixed
+    contact point: |w| = 0.70 mm + 0.08 mm cos(2 pi 13 Hz t), above s_t = 0.75 mm for 28 % of
+    the samples (a bounce, not a rub: rub_fraction is 0.9), at the angle CONTACT_PHASES +
+    0.15 rad sin(2 pi 3.1 Hz t) (a spread sigma of about 0.1 rad, below sigma_max = 0.5). The
+    contact point jumps by 2 rad (> 90 deg) at CONTACT_JUMP, as when a force of the wrong phase
+    drives it round the bearing; from CONTACT_END the orbit is contact free (0.35 mm + 0.03 mm
+    cos). What the state machine makes of it (docs/RECOVERY.md), by window end: 0.25 s detecting;
+    0.625 s phase spread accepted, recovering, attempt 1, the force ramps 25 N per 0.1 s; 1.0 s the
+    contact point moved by 2 rad: the force is removed, detecting; 1.375 s recovering, attempt 2,
+    a new ramp at the new contact point; 1.75 s no contact in the window: recovered, force held."""
+    if t < CONTACT_END:
+        radius = 0.70e-3 + 0.08e-3 * np.cos(2 * np.pi * 13.0 * t)
+    else:
+        radius = 0.35e-3 + 0.03e-3 * np.cos(2 * np.pi * 13.0 * t)
+    angle = (CONTACT_PHASES[0] if t < CONTACT_JUMP else CONTACT_PHASES[1]) + 0.15 * np.sin(2 * np.pi * 3.1 * t)
+    phi = omega * t
+    return radius * np.cos(phi + angle), radius * np.sin(phi + angle), phi
+
+
+def recovery_inputs(sensor, omega):
+    """The recovery sensor's station-frame rz, ry (axis_angle 0) and the rotor angle phi
+    (continuous, omega t) of recovery_orbit, a row at every communication point (fmpy interpolates
+    linearly between rows, which would cut the chord of the orbit) to past the stop time. Other
+    inputs (the rig's s5, s11) stay 0: the PD part is covered by rig_pd's reference, and the
+    amb_nde currents are then the recovery offset F_r / k_i alone."""
+    times = np.arange(0, int(round(RECOVERY_STOP / RECOVERY_STEP)) + 2) * RECOVERY_STEP
+    return table([f"{sensor}.rz", f"{sensor}.ry", "phi"], [(t, *recovery_orbit(t, omega)) for t in times])
+
+
+RECOVERY_STATUS = ["recovery.state", "recovery.attempts", "recovery.force", "recovery.force_phase",
+                   "recovery.contact_phase", "recovery.sigma"]
+
+
 @dataclass
 class Scenario:
     inputs: Callable[[], np.ndarray]
@@ -186,6 +232,14 @@ SCENARIOS = {
                                   RIG_OUTPUTS + ["nde.Fcz", "nde.Fcy", "nde.Fr", "nde.in_contact"]),
     "disk_rotor": Scenario(lambda: disk_rotor_inputs(1e-4), 0.15, ROTOR_STEP),
     "disk_contact_rotor": Scenario(disk_contact_inputs, 0.15, ROTOR_STEP),
+    # The recovery controllers (docs/RECOVERY.md) at their design speeds; the rig's amb_de
+    # currents are left out (their sensor s5 is not driven: constant 0).
+    "disk_recovery": Scenario(lambda: recovery_inputs("aux", 180.0), RECOVERY_STOP, RECOVERY_STEP),
+    "disk_recovery_300": Scenario(lambda: recovery_inputs("aux", 300.0), RECOVERY_STOP, RECOVERY_STEP),
+    "rig_recovery": Scenario(lambda: recovery_inputs("nde", 151.0), RECOVERY_STOP, RECOVERY_STEP,
+                             ["amb_nde.i_z", "amb_nde.i_y"] + RECOVERY_STATUS),
+    "rig_recovery_226": Scenario(lambda: recovery_inputs("nde", 226.0), RECOVERY_STOP, RECOVERY_STEP,
+                                 ["amb_nde.i_z", "amb_nde.i_y"] + RECOVERY_STATUS),
 }
 
 

@@ -102,22 +102,6 @@ def test_rig_recovers_through_the_node_12_bearing(name, tmp_path):
     assert s["max_r_tail"] < clearance, s
 
 
-@pytest.mark.parametrize("name", ["disk_recovery", "disk_recovery_300", "rig_recovery", "rig_recovery_226"])
-def test_built_recovery_fmus_validate_and_verify(name):
-    # The FMUs scripts/build-fmus writes to target/fmu-recovery/: fmpy validation and the static
-    # and C-ABI rules of rotorfmu verify (docs/VERIFY.md), as scripts/test does for target/fmu/.
-    import subprocess
-
-    from fmpy.validation import validate_fmu
-
-    fmu = ROOT / "target" / "fmu-recovery" / f"{name}.fmu"
-    if not fmu.exists():
-        pytest.skip("run scripts/build-fmus")
-    assert validate_fmu(str(fmu)) == []
-    run = subprocess.run([str(sr.ROTORFMU), "verify", str(fmu), "--max-glibc", "2.17"], capture_output=True, text=True, timeout=600)
-    assert run.returncode == 0, run.stdout + run.stderr
-
-
 def test_recovery_with_a_communication_step_that_is_not_a_multiple(tmp_path):
     # 100 us communication against 8192 Hz sampling (zero or one controller sample per step,
     # the recovery every 4th): the controller's sample clock is independent of the step, so the
