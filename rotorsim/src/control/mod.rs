@@ -13,6 +13,7 @@ pub mod amb_plant;
 pub mod balred;
 pub mod care;
 pub mod hinf;
+pub mod mu;
 pub mod random;
 pub mod statespace;
 
