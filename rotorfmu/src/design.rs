@@ -1,6 +1,7 @@
 //! `rotorfmu design ...`: controller design commands on the library's synthesis.
 
 use rotorsim::control::amb_design::{check_loop, design_amb_hinf, disk_margin_gain_phase, loop_abscissa, loop_curves_at, LoopCurves, sampled_spectral_radius, sampled_spectral_radius_of, stability_onset, AmbDesignOptions, LoopCheck, LoopMargins};
+use rotorsim::control::mu::MultiloopDiskMargin;
 use rotorsim::control::amb_plant::{AmbPlantSpec, EffortSignal, HinfWeights};
 use rotorsim::control::{hinf_norm, hinf_synthesis, read_plant_json, HinfOptions, StateSpace};
 use rotorsim::controller::{Controller, ControllerConfig};
@@ -156,6 +157,20 @@ fn disk_json(alpha: f64) -> serde_json::Value {
     serde_json::json!({"alpha": alpha, "gain_margin": [1.0 / gain, gain], "phase_margin_deg": phase})
 }
 
+/// The exact multi-loop disk margin (structured singular value): both bounds, the gap, the
+/// critical frequency and the destabilising perturbation there.
+fn multiloop_json(m: &MultiloopDiskMargin) -> serde_json::Value {
+    serde_json::json!({
+        "alpha_lower_bound": disk_json(m.alpha_lower),
+        "alpha_upper_bound": disk_json(m.alpha_upper),
+        "relative_gap": m.relative_gap(),
+        "critical_frequency_rad_s": m.critical_frequency,
+        "upper_bound_peak_frequency_rad_s": m.upper_bound_peak_frequency,
+        "destabilising_perturbation": m.perturbation.iter().map(|d| [d.re, d.im]).collect::<Vec<_>>(),
+        "frequencies_evaluated": m.evaluated_frequencies,
+    })
+}
+
 fn margins_json(m: &LoopMargins) -> serde_json::Value {
     serde_json::json!({
         "peak_sigma_Jd": peak_json(m.peak_jd),
@@ -164,8 +179,10 @@ fn margins_json(m: &LoopMargins) -> serde_json::Value {
         "peak_sigma_Si": peak_json(m.peak_si),
         "disk_margin_input_loop_at_a_time": m.disk_margin_input_loop_at_a_time.iter().map(|&a| disk_json(a)).collect::<Vec<_>>(),
         "disk_margin_input_multiloop_lower_bound": disk_json(m.disk_margin_input_multiloop_lower_bound),
+        "disk_margin_input_multiloop": multiloop_json(&m.disk_margin_input_multiloop),
         "disk_margin_output_loop_at_a_time": m.disk_margin_output_loop_at_a_time.iter().map(|&a| disk_json(a)).collect::<Vec<_>>(),
         "disk_margin_output_multiloop_lower_bound": disk_json(m.disk_margin_output_multiloop_lower_bound),
+        "disk_margin_output_multiloop": multiloop_json(&m.disk_margin_output_multiloop),
     })
 }
 
@@ -272,11 +289,14 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
                 let worst = m.disk_margin_input_loop_at_a_time.iter().copied().fold(f64::INFINITY, f64::min);
                 let (gain, phase) = disk_margin_gain_phase(worst);
                 eprintln!(
-                    "      {name:5}: peak sigma S_o {:.3}, T_o {:.3}, J_d {:.3}; input disk margin (worst channel) {worst:.3}: gain [{:.3}, {gain:.3}], phase {phase:.1} deg; multiloop >= {:.3}",
+                    "      {name:5}: peak sigma S_o {:.3}, T_o {:.3}, J_d {:.3}; input disk margin (worst channel) {worst:.3}: gain [{:.3}, {gain:.3}], phase {phase:.1} deg; multiloop (mu) in [{:.4}, {:.4}] at {:.1} rad/s (unstructured bound {:.3})",
                     m.peak_so.0,
                     m.peak_to.0,
                     m.peak_jd.0,
                     1.0 / gain,
+                    m.disk_margin_input_multiloop.alpha_lower,
+                    m.disk_margin_input_multiloop.alpha_upper,
+                    m.disk_margin_input_multiloop.critical_frequency,
                     m.disk_margin_input_multiloop_lower_bound
                 );
             }
@@ -379,13 +399,15 @@ fn loop_figure(args: &RigDesignArgs, model: &RotorModel, spec: &AmbPlantSpec, hi
     }
     abscissa.push(Series { label: String::new(), points: vec![(0.0, 0.0), (628.0, 0.0)], color: COLORS[3], dashed: true });
     let at_speed = format!("Omega = {} rad/s, {} modes", args.speed, args.check_modes);
+    let mut margin_series = series(&|c| &c.input_disk_margin, 0, " worst channel");
+    margin_series.extend(series(&|c| &c.input_disk_margin_multiloop, 1, " all channels (mu)"));
     let mut so_to = series(&|c| &c.s_o, 0, " S_o");
     so_to.extend(series(&|c| &c.t_o, 1, " T_o"));
     let panels = [
         Panel { title: format!("sigma_max H, {at_speed}"), x_label: "frequency [Hz]".into(), y_label: "[m/N]".into(), series: series(&|c| &c.h, 0, "") },
         Panel { title: "sigma_max S_o, T_o".into(), x_label: "frequency [Hz]".into(), y_label: "[-]".into(), series: so_to },
         Panel { title: "sigma_max J_d".into(), x_label: "frequency [Hz]".into(), y_label: "[N/N]".into(), series: series(&|c| &c.j_d, 0, "") },
-        Panel { title: "input disk margin per frequency".into(), x_label: "frequency [Hz]".into(), y_label: "alpha, worst channel".into(), series: series(&|c| &c.input_disk_margin, 0, "") },
+        Panel { title: "input disk margin per frequency".into(), x_label: "frequency [Hz]".into(), y_label: "alpha".into(), series: margin_series },
         Panel { title: "closed loop: max Re(pole)".into(), x_label: "Omega [rad/s]".into(), y_label: "[1/s]".into(), series: abscissa },
     ];
     let log_log = Axes { log_x: true, log_y: true };

@@ -5,6 +5,7 @@
 use super::amb_plant::{amb_plant, balance_states, augmented_plant, closed_loop, disturbance_to_sensors, AmbPlant, AmbPlantSpec, HinfWeights};
 use super::balred::{balanced_truncation, c2d_zoh, BalancedReduction};
 use super::hinf::{hinf_synthesis, HinfDesign, HinfOptions};
+use super::mu::{multiloop_disk_margin, mu_upper_curve, MultiloopDiskMargin};
 use super::statespace::{hinf_norm, StateSpace};
 use crate::rotor::model::RotorModel;
 use crate::rotor::reduced::{ReducedRotor, Reduction};
@@ -93,9 +94,13 @@ pub struct LoopMargins {
     /// a lower bound from the unstructured norm: `alpha >= 1 / ||S_i - I/2||` (the structured value
     /// is at least this).
     pub disk_margin_input_multiloop_lower_bound: f64,
+    /// The exact multi-loop input disk margin, `1 / sup_w mu(S_i - I/2)` with one complex
+    /// scalar per actuator channel (`control::mu`), bracketed by the bounds of mu.
+    pub disk_margin_input_multiloop: MultiloopDiskMargin,
     /// The same at the sensors, from `S_o`.
     pub disk_margin_output_loop_at_a_time: Vec<f64>,
     pub disk_margin_output_multiloop_lower_bound: f64,
+    pub disk_margin_output_multiloop: MultiloopDiskMargin,
 }
 
 /// Gain margins `[1/g, g]` and phase margin [deg] guaranteed by a symmetric disk margin
@@ -186,14 +191,17 @@ pub fn loop_margins(plant: &AmbPlant, controller: &StateSpace) -> Result<LoopMar
         peak_si: norm(&s_i)?,
         disk_margin_input_loop_at_a_time: loop_at_a_time(&s_i)?,
         disk_margin_input_multiloop_lower_bound: 1.0 / norm(&minus_half(&s_i))?.0,
+        disk_margin_input_multiloop: multiloop_disk_margin(&balance_states(&s_i))?,
         disk_margin_output_loop_at_a_time: loop_at_a_time(&s_o)?,
         disk_margin_output_multiloop_lower_bound: 1.0 / norm(&minus_half(&s_o))?.0,
+        disk_margin_output_multiloop: multiloop_disk_margin(&balance_states(&s_o))?,
     })
 }
 
 /// Frequency responses of a loop on a grid, for plots: the largest singular value of each
 /// transfer function of [`LoopTransfers`], and the worst channel's symmetric input disk margin
-/// at each frequency, `min_k 1 / |(S_i)_kk(jw) - 1/2|` (loop at a time).
+/// at each frequency, `min_k 1 / |(S_i)_kk(jw) - 1/2|` (loop at a time), and the multi-loop one,
+/// `1 / mu(S_i(jw) - I/2)` from the upper bound of mu (a guaranteed margin at that frequency).
 #[derive(Clone, Debug)]
 pub struct LoopCurves {
     /// [rad/s]
@@ -203,6 +211,7 @@ pub struct LoopCurves {
     pub t_o: Vec<f64>,
     pub j_d: Vec<f64>,
     pub input_disk_margin: Vec<f64>,
+    pub input_disk_margin_multiloop: Vec<f64>,
 }
 
 pub fn loop_curves(plant: &AmbPlant, controller: &StateSpace, frequencies: &[f64]) -> Result<LoopCurves, String> {
@@ -222,7 +231,8 @@ pub fn loop_curves(plant: &AmbPlant, controller: &StateSpace, frequencies: &[f64
             Ok(worst)
         })
         .collect::<Result<_, _>>()?;
-    Ok(LoopCurves { frequencies: frequencies.to_vec(), h: sigma(&t.h)?, s_o: sigma(&t.s_o)?, t_o: sigma(&t.t_o)?, j_d: sigma(&t.j_d)?, input_disk_margin })
+    let input_disk_margin_multiloop = mu_upper_curve(&balance_states(&t.s_i), frequencies)?.iter().map(|mu| 1.0 / mu).collect();
+    Ok(LoopCurves { frequencies: frequencies.to_vec(), h: sigma(&t.h)?, s_o: sigma(&t.s_o)?, t_o: sigma(&t.t_o)?, j_d: sigma(&t.j_d)?, input_disk_margin, input_disk_margin_multiloop })
 }
 
 /// [`loop_curves`] on the plant of `spec` with `modes` modes at `speed`.
