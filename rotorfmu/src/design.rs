@@ -1,6 +1,6 @@
 //! `rotorfmu design ...`: controller design commands on the library's synthesis.
 
-use rotorsim::control::amb_design::{check_loop, design_amb_hinf, disk_margin_gain_phase, loop_abscissa, loop_curves_at, LoopCurves, sampled_spectral_radius, sampled_spectral_radius_of, stability_onset, AmbDesignOptions, LoopCheck, LoopMargins};
+use rotorsim::control::amb_design::{check_loop, design_amb_hinf, design_amb_hinf_inner_loop, InnerFeedthrough, disk_margin_gain_phase, loop_abscissa, loop_curves_at, LoopCurves, sampled_spectral_radius, sampled_spectral_radius_of, stability_onset, AmbDesignOptions, LoopCheck, LoopMargins};
 use rotorsim::control::mu::MultiloopDiskMargin;
 use rotorsim::control::amb_plant::{AmbPlantSpec, EffortSignal, HinfWeights};
 use rotorsim::control::{hinf_norm, hinf_synthesis, read_plant_json, HinfOptions, StateSpace};
@@ -191,6 +191,15 @@ fn margins_json(m: &LoopMargins) -> serde_json::Value {
 /// controller FMU, and a JSON report with the closed-loop checks on the design model and on a
 /// model of `check_modes` modes at [`CHECK_SPEEDS`], next to the PD controller's.
 pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
+    hinf_rig_with_inner_pd(args, None)
+}
+
+/// [`hinf_rig`], optionally with the inner PD loop of thesis Fig. 3.7 (`--inner-pd FILE`, a
+/// controller file whose law is closed inside the augmented plant): the synthesis runs on that
+/// plant with the PD's feedthrough left to the outer controller (the D11 loop shift,
+/// `amb_design::InnerFeedthrough::InController`), and the controller written and checked is the
+/// total `K_PD + K_outer` (one LTI state space the controller FMU runs).
+pub fn hinf_rig_with_inner_pd(args: &RigDesignArgs, inner_pd: Option<&Path>) -> Result<(), String> {
     let at = |e: String| format!("{}: {e}", args.rotor.display());
     let text = std::fs::read_to_string(args.rotor).map_err(|e| at(e.to_string()))?;
     let model = RotorModel::assemble(&RotorConfig::from_toml(&text).map_err(at)?).map_err(at)?;
@@ -199,7 +208,14 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
     let weights = args.weight_overrides.apply(HinfWeights::preset(&args.preset)?);
     let options = AmbDesignOptions { modes: args.modes, speed: args.speed, weights, order: args.order };
     let started = std::time::Instant::now();
-    let design = design_amb_hinf(&model, &spec, &options).map_err(at)?;
+    let (design, outer_order) = match inner_pd {
+        None => (design_amb_hinf(&model, &spec, &options).map_err(at)?, None),
+        Some(path) => {
+            let (_, inner) = controller_law(path)?;
+            let (design, outer) = design_amb_hinf_inner_loop(&model, &spec, &options, &inner, InnerFeedthrough::InController).map_err(|e| format!("{} with inner loop {}: {e}", args.rotor.display(), path.display()))?;
+            (design, Some(outer.order()))
+        }
+    };
     let design_seconds = started.elapsed().as_secs_f64();
     let (pd_config, pd) = controller_law(args.pd_controller)?;
     // What the controller FMU runs at the sample rate (its PD derivative is backward Euler, not a
@@ -254,6 +270,8 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
         "design_modal_damping_ratio": args.design_damping,
         "check_modal_damping_ratio": args.check_damping,
         "augmented_plant_order": design.augmented_order,
+        "inner_pd_controller": inner_pd.map(|p| p.display().to_string()),
+        "outer_controller_order": outer_order,
         "gamma": design.synthesis.gamma,
         "gamma_rejected": design.synthesis.gamma_infeasible,
         "design_seconds": design_seconds,
@@ -337,6 +355,13 @@ pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
         args.sample_rate,
         sampled_at.join(", ")
     ));
+    if let Some(path) = inner_pd {
+        out.push_str(&format!(
+            "# Designed with the inner PD loop of thesis Fig. 3.7 ({}): this is the total controller K_PD + K_outer\n# (outer order {}).\n",
+            path.display(),
+            outer_order.unwrap_or(0)
+        ));
+    }
     out.push_str("# Inputs: sensor axis signals (s5, s11 at axis_angle); outputs: bearing-axis currents. The FMU\n# discretises the continuous law by zero-order hold at sample_rate.\n");
     out.push_str("fmu = \"controller\"\n");
     out.push_str(&format!("model_name = \"Thesis rig H-infinity ({}), gamma {:.4}, {} states, {} Hz\"\n\n", args.preset, design.synthesis.gamma, k.order(), args.sample_rate));

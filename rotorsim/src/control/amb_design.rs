@@ -320,3 +320,44 @@ pub fn stability_onset(
     }
     Ok(0.5 * (good + bad))
 }
+
+/// Where the inner loop's feedthrough goes in [`design_amb_hinf_inner_loop`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InnerFeedthrough {
+    /// Only the strictly proper part `(A, B, C, 0)` of the inner controller is closed inside the
+    /// plant; its feedthrough `D` is left to the outer controller. This is the D11 loop shift of
+    /// Safonov, Limebeer and Chiang applied to the cancellable part `D12 D_inner D21` of the
+    /// inner-loop plant's `D11`: that part is removed before synthesis and the synthesised
+    /// controller carries it (the outer `D` absorbs it).
+    InController,
+    /// The whole inner controller in the plant, as `amb_plant::with_inner_loop(p, K_inner)`.
+    InPlant,
+}
+
+/// The design of thesis Fig. 3.7: the augmented plant of Fig. 3.8 with an inner loop
+/// `u_total = K_inner y + u` closed inside it, the synthesis on that plant, and the controller
+/// to run, `K_inner + K_outer` (before optional balanced truncation of the total). A change of
+/// controller variable, so the optimal gamma equals [`design_amb_hinf`]'s.
+pub fn design_amb_hinf_inner_loop(model: &RotorModel, spec: &AmbPlantSpec, options: &AmbDesignOptions, inner: &StateSpace, feedthrough: InnerFeedthrough) -> Result<(AmbDesign, StateSpace), String> {
+    use super::amb_plant::{parallel, with_inner_loop};
+    use super::dense::zeros;
+    let plant = plant_with_modes(model, spec, options.modes, options.speed)?;
+    let augmented = augmented_plant(&plant, &options.weights)?;
+    let in_plant = match feedthrough {
+        InnerFeedthrough::InPlant => inner.clone(),
+        InnerFeedthrough::InController => StateSpace { d: zeros(inner.outputs(), inner.inputs()), ..inner.clone() },
+    };
+    let mut shifted = with_inner_loop(&augmented, &in_plant)?;
+    shifted.sys = balance_states(&shifted.sys);
+    let synthesis = hinf_synthesis(&shifted, HinfOptions::default())?;
+    let total = parallel(&in_plant, &synthesis.controller)?;
+    let (controller, reduction) = match options.order {
+        Some(k) if k < total.order() => {
+            let r = balanced_truncation(&total, k).map_err(|e| format!("controller reduction: {e}"))?;
+            (r.reduced.clone(), Some(r))
+        }
+        _ => (total, None),
+    };
+    let outer = synthesis.controller.clone();
+    Ok((AmbDesign { synthesis, controller, reduction, plant, augmented_order: shifted.sys.order() }, outer))
+}
