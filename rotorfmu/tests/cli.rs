@@ -228,3 +228,57 @@ fn design_lpv_certifies_the_scheduled_loop_and_refuses_bad_vertices() {
     assert!(!out.status.success() && stderr.contains("medium"), "{stderr}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `design hinf --rotor ... --report`: every stable check carries the exact multi-loop disk
+/// margins (structured singular value) at input and output, bracketed by bounds that met, and
+/// consistent with the report's other margins: above the unstructured bound, below the worst
+/// single channel's margin, the destabilising perturbation of the reported size.
+#[test]
+fn design_hinf_report_has_exact_multiloop_disk_margins() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let dir = std::env::temp_dir().join(format!("rotorfmu-cli-mu-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (out, report) = (dir.join("k.toml"), dir.join("k.json"));
+    let run = Command::new(env!("CARGO_BIN_EXE_rotorfmu"))
+        .current_dir(root)
+        .args(["design", "hinf", "--rotor", "configs/rig.toml", "--preset", "hard", "--speed", "151", "--modes", "18"])
+        .args(["--damping", "0.002", "--check-damping", "0.002", "--check-modes", "18"])
+        .arg("--report")
+        .arg(&report)
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("multiloop (mu) in ["));
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let mut checked = 0;
+    for check in r["hinf_checks"].as_array().unwrap().iter().chain(r["pd_checks"].as_array().unwrap()) {
+        let m = &check["margins"];
+        if m.is_null() {
+            continue;
+        }
+        for side in ["input", "output"] {
+            let mu = &m[format!("disk_margin_{side}_multiloop")];
+            let lower = mu["alpha_lower_bound"]["alpha"].as_f64().unwrap();
+            let upper = mu["alpha_upper_bound"]["alpha"].as_f64().unwrap();
+            let unstructured = m[format!("disk_margin_{side}_multiloop_lower_bound")]["alpha"].as_f64().unwrap();
+            let worst_channel = m[format!("disk_margin_{side}_loop_at_a_time")].as_array().unwrap().iter().map(|d| d["alpha"].as_f64().unwrap()).fold(f64::INFINITY, f64::min);
+            // Hamiltonian bisection (1e-4) against the refined grid: 1e-4 slack.
+            assert!(lower >= unstructured * (1.0 - 1e-4), "{side}: {lower} below the unstructured {unstructured}");
+            assert!(upper <= worst_channel * (1.0 + 1e-4), "{side}: {upper} above the worst channel {worst_channel}");
+            // The bounds met on the rig (docs/CONTROL.md): 1e-6.
+            assert!(mu["relative_gap"].as_f64().unwrap() < 1e-6);
+            let delta = mu["destabilising_perturbation"].as_array().unwrap();
+            assert_eq!(delta.len(), 4);
+            for d in delta {
+                let (re, im) = (d[0].as_f64().unwrap(), d[1].as_f64().unwrap());
+                assert!((re.hypot(im) / upper - 1.0).abs() < 1e-9);
+            }
+            checked += 1;
+        }
+    }
+    // PD is stable at all four check speeds, the H-infinity design at least at 151 rad/s.
+    assert!(checked >= 10, "only {checked} margins checked");
+    std::fs::remove_dir_all(&dir).ok();
+}
