@@ -5,6 +5,7 @@
 use super::amb_plant::{amb_plant, balance_states, augmented_plant, closed_loop, disturbance_to_sensors, AmbPlant, AmbPlantSpec, HinfWeights};
 use super::balred::{balanced_truncation, c2d_zoh, BalancedReduction};
 use super::hinf::{hinf_synthesis, HinfDesign, HinfOptions};
+use super::mu::{multiloop_disk_margin, mu_upper_curve, MultiloopDiskMargin};
 use super::statespace::{hinf_norm, StateSpace};
 use crate::rotor::model::RotorModel;
 use crate::rotor::reduced::{ReducedRotor, Reduction};
@@ -93,9 +94,13 @@ pub struct LoopMargins {
     /// a lower bound from the unstructured norm: `alpha >= 1 / ||S_i - I/2||` (the structured value
     /// is at least this).
     pub disk_margin_input_multiloop_lower_bound: f64,
+    /// The exact multi-loop input disk margin, `1 / sup_w mu(S_i - I/2)` with one complex
+    /// scalar per actuator channel (`control::mu`), bracketed by the bounds of mu.
+    pub disk_margin_input_multiloop: MultiloopDiskMargin,
     /// The same at the sensors, from `S_o`.
     pub disk_margin_output_loop_at_a_time: Vec<f64>,
     pub disk_margin_output_multiloop_lower_bound: f64,
+    pub disk_margin_output_multiloop: MultiloopDiskMargin,
 }
 
 /// Gain margins `[1/g, g]` and phase margin [deg] guaranteed by a symmetric disk margin
@@ -186,14 +191,17 @@ pub fn loop_margins(plant: &AmbPlant, controller: &StateSpace) -> Result<LoopMar
         peak_si: norm(&s_i)?,
         disk_margin_input_loop_at_a_time: loop_at_a_time(&s_i)?,
         disk_margin_input_multiloop_lower_bound: 1.0 / norm(&minus_half(&s_i))?.0,
+        disk_margin_input_multiloop: multiloop_disk_margin(&balance_states(&s_i))?,
         disk_margin_output_loop_at_a_time: loop_at_a_time(&s_o)?,
         disk_margin_output_multiloop_lower_bound: 1.0 / norm(&minus_half(&s_o))?.0,
+        disk_margin_output_multiloop: multiloop_disk_margin(&balance_states(&s_o))?,
     })
 }
 
 /// Frequency responses of a loop on a grid, for plots: the largest singular value of each
 /// transfer function of [`LoopTransfers`], and the worst channel's symmetric input disk margin
-/// at each frequency, `min_k 1 / |(S_i)_kk(jw) - 1/2|` (loop at a time).
+/// at each frequency, `min_k 1 / |(S_i)_kk(jw) - 1/2|` (loop at a time), and the multi-loop one,
+/// `1 / mu(S_i(jw) - I/2)` from the upper bound of mu (a guaranteed margin at that frequency).
 #[derive(Clone, Debug)]
 pub struct LoopCurves {
     /// [rad/s]
@@ -203,6 +211,7 @@ pub struct LoopCurves {
     pub t_o: Vec<f64>,
     pub j_d: Vec<f64>,
     pub input_disk_margin: Vec<f64>,
+    pub input_disk_margin_multiloop: Vec<f64>,
 }
 
 pub fn loop_curves(plant: &AmbPlant, controller: &StateSpace, frequencies: &[f64]) -> Result<LoopCurves, String> {
@@ -222,7 +231,8 @@ pub fn loop_curves(plant: &AmbPlant, controller: &StateSpace, frequencies: &[f64
             Ok(worst)
         })
         .collect::<Result<_, _>>()?;
-    Ok(LoopCurves { frequencies: frequencies.to_vec(), h: sigma(&t.h)?, s_o: sigma(&t.s_o)?, t_o: sigma(&t.t_o)?, j_d: sigma(&t.j_d)?, input_disk_margin })
+    let input_disk_margin_multiloop = mu_upper_curve(&balance_states(&t.s_i), frequencies)?.iter().map(|mu| 1.0 / mu).collect();
+    Ok(LoopCurves { frequencies: frequencies.to_vec(), h: sigma(&t.h)?, s_o: sigma(&t.s_o)?, t_o: sigma(&t.t_o)?, j_d: sigma(&t.j_d)?, input_disk_margin, input_disk_margin_multiloop })
 }
 
 /// [`loop_curves`] on the plant of `spec` with `modes` modes at `speed`.
@@ -309,4 +319,45 @@ pub fn stability_onset(
         }
     }
     Ok(0.5 * (good + bad))
+}
+
+/// Where the inner loop's feedthrough goes in [`design_amb_hinf_inner_loop`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InnerFeedthrough {
+    /// Only the strictly proper part `(A, B, C, 0)` of the inner controller is closed inside the
+    /// plant; its feedthrough `D` is left to the outer controller. This is the D11 loop shift of
+    /// Safonov, Limebeer and Chiang applied to the cancellable part `D12 D_inner D21` of the
+    /// inner-loop plant's `D11`: that part is removed before synthesis and the synthesised
+    /// controller carries it (the outer `D` absorbs it).
+    InController,
+    /// The whole inner controller in the plant, as `amb_plant::with_inner_loop(p, K_inner)`.
+    InPlant,
+}
+
+/// The design of thesis Fig. 3.7: the augmented plant of Fig. 3.8 with an inner loop
+/// `u_total = K_inner y + u` closed inside it, the synthesis on that plant, and the controller
+/// to run, `K_inner + K_outer` (before optional balanced truncation of the total). A change of
+/// controller variable, so the optimal gamma equals [`design_amb_hinf`]'s.
+pub fn design_amb_hinf_inner_loop(model: &RotorModel, spec: &AmbPlantSpec, options: &AmbDesignOptions, inner: &StateSpace, feedthrough: InnerFeedthrough) -> Result<(AmbDesign, StateSpace), String> {
+    use super::amb_plant::{parallel, with_inner_loop};
+    use super::dense::zeros;
+    let plant = plant_with_modes(model, spec, options.modes, options.speed)?;
+    let augmented = augmented_plant(&plant, &options.weights)?;
+    let in_plant = match feedthrough {
+        InnerFeedthrough::InPlant => inner.clone(),
+        InnerFeedthrough::InController => StateSpace { d: zeros(inner.outputs(), inner.inputs()), ..inner.clone() },
+    };
+    let mut shifted = with_inner_loop(&augmented, &in_plant)?;
+    shifted.sys = balance_states(&shifted.sys);
+    let synthesis = hinf_synthesis(&shifted, HinfOptions::default())?;
+    let total = parallel(&in_plant, &synthesis.controller)?;
+    let (controller, reduction) = match options.order {
+        Some(k) if k < total.order() => {
+            let r = balanced_truncation(&total, k).map_err(|e| format!("controller reduction: {e}"))?;
+            (r.reduced.clone(), Some(r))
+        }
+        _ => (total, None),
+    };
+    let outer = synthesis.controller.clone();
+    Ok((AmbDesign { synthesis, controller, reduction, plant, augmented_order: shifted.sys.order() }, outer))
 }

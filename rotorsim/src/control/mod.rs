@@ -14,6 +14,7 @@ pub mod balred;
 pub mod care;
 pub mod hinf;
 pub mod hinf_lpv;
+pub mod mu;
 pub mod random;
 pub mod statespace;
 
