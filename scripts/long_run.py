@@ -30,7 +30,7 @@ Cases (each checked against something the code does not compute itself):
    the axis rotation keeps the length), and must stay there to DC_BOUND at every sample of the
    run.
 
-4. the shipped rig in closed loop (target/ssp/rig_pd.ssp: rig_rotor.fmu, two amb.fmu and
+4. the shipped rig in closed loop (target/ssp/rig_pd.ssp: rig_contact_rotor.fmu, two amb.fmu and
    rig_pd.fmu) run by `rotorfmu simulate` (the Rust master) for --steps steps of its 0.1 ms,
    Omega = 300 rad/s, eps = 10 um on disk4, the nde orbit streamed through a pipe: its extreme
    radii in the first and the last tenth (after 20 s) must agree to LOOP_BOUND; the runner's
@@ -250,7 +250,7 @@ def case_controller(steps, sample):
 
 
 def case_rig_loop(steps, sample):
-    """The shipped rig in closed loop (target/ssp/rig_pd.ssp: rig_rotor.fmu, two amb.fmu,
+    """The shipped rig in closed loop (target/ssp/rig_pd.ssp: rig_contact_rotor.fmu, two amb.fmu,
     rig_pd.fmu) run by `rotorfmu simulate` for `steps` steps of its 0.1 ms, Omega = 300 rad/s,
     eps = 10 um on disk4, the nde orbit streamed through a pipe (no file) and the runner's RSS
     sampled from /proc while it runs."""

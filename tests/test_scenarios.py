@@ -33,8 +33,33 @@ SSP = rig_scenarios.SSP_DIR
 @pytest.fixture(scope="module")
 def pd_impulse():
     # 0.4 s: the PD loop (d_MB = 3500 N s/m) has settled to 5 % of the peak by 0.25 s
-    # (scenario_impulse.py runs 0.5 s).
-    return impulse.run_impulse(SSP / "rig_pd.ssp", 0.0, 0.4, 400.0, 0.015, progress=False)
+    # (scenario_impulse.py runs 0.5 s). The linear loop has no auxiliary bearing, and the 400 N
+    # pulse swings node 15 to 870 um, past its 0.825 mm clearance: so the comparison is with the
+    # contact-free rig (rig_rotor.fmu, wired by hand as rig_pd.ssp wires rig_contact_rotor.fmu).
+    import simulate_rig
+
+    execution, index, refs = simulate_rig.wire_rig_by_hand("rig_pd")
+    contact_free = rig_scenarios.OpenedSystem(execution, index, refs, simulate_rig.STEP_NS * 1e-9, "pd", "rig_pd (contact-free)")
+    return impulse.run_impulse(None, 0.0, 0.4, 400.0, 0.015, progress=False, opened=contact_free)
+
+
+def test_the_pd_impulse_on_the_ssp_touches_the_auxiliary_bearing(pd_impulse):
+    """rig_pd.ssp has the node-15 bearing: the same run as the contact-free rig until the first
+    contact, then the first swing stops at the ring."""
+    with_bearing = impulse.run_impulse(SSP / "rig_pd.ssp", 0.0, 0.1, 400.0, 0.015, progress=False)
+    assert with_bearing.status == "ok", with_bearing.reason
+    touching = with_bearing.contact_force > 0
+    assert touching.any() and pd_impulse.peak("nde") > rig_scenarios.AUX_CLEARANCE
+    first = np.argmax(touching)
+    # The same until the first contact: bit for bit while node 15 is more than 1 % off the ring,
+    # then the rotor FMU sub-steps (docs/CONTACT.md) and rounding differs (measured 1e-13 of
+    # the peak; bound 1e-12).
+    displacements = len(rig_scenarios.ROTOR_OUTPUTS)
+    for column, name in enumerate(rig_scenarios.COLUMNS):
+        scale = pd_impulse.peak("nde") if column < displacements else np.abs(pd_impulse.values[:, column]).max()
+        assert np.abs(with_bearing.values[:first, column] - pd_impulse.values[:first, column]).max() <= 1e-12 * scale, name
+    # Held at the ring: Keogh-Cole penetration of a few um at a few kN (docs/CONTACT.md).
+    assert rig_scenarios.AUX_CLEARANCE < with_bearing.peak("nde") < rig_scenarios.AUX_CLEARANCE + 20e-6
 
 
 def test_the_pulse_is_added_to_the_bearing_force_for_its_steps_only():

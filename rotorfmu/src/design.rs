@@ -190,11 +190,7 @@ fn margins_json(m: &LoopMargins) -> serde_json::Value {
 /// for the rig, synthesis, optional balanced truncation, the controller description for the
 /// controller FMU, and a JSON report with the closed-loop checks on the design model and on a
 /// model of `check_modes` modes at [`CHECK_SPEEDS`], next to the PD controller's.
-pub fn hinf_rig(args: &RigDesignArgs) -> Result<(), String> {
-    hinf_rig_with_inner_pd(args, None)
-}
-
-/// [`hinf_rig`], optionally with the inner PD loop of thesis Fig. 3.7 (`--inner-pd FILE`, a
+/// Optionally with the inner PD loop of thesis Fig. 3.7 (`--inner-pd FILE`, a
 /// controller file whose law is closed inside the augmented plant): the synthesis runs on that
 /// plant with the PD's feedthrough left to the outer controller (the D11 loop shift,
 /// `amb_design::InnerFeedthrough::InController`), and the controller written and checked is the

@@ -58,6 +58,7 @@ usage:
            [--order K] [--sample-rate HZ] [--check-modes M] [--pd <pd-controller.toml>]
            [--report <report.json>] [-o <controller.toml>] [--damping Z] [--check-damping Z]
            [--wy-corner HZ --wy-ratio B] [--wa-corner HZ] [--wa-ratio B] [--effort current|force]
+           [--inner-pd <controller.toml>]
       H-infinity design for the thesis rig (docs/CONTROL.md): the augmented plant of thesis
       Fig. 3.8 on the first N modes (default 10) at OMEGA rad/s (default 0), weights of the
       preset, balanced truncation to K states, a controller description for the controller FMU
@@ -132,7 +133,7 @@ struct Args {
 /// Options that take a value; anything else starting with `--` is a flag.
 const VALUE_OPTIONS: &[&str] = &[
     "--speeds", "--csv", "--modes", "--plot", "--speed", "--from", "--to", "--freqs", "--rotor", "--preset", "--order", "--sample-rate",
-    "--check-modes", "--pd", "--report", "--wy-corner", "--wy-ratio", "--wa-corner", "--wa-ratio", "--effort", "--damping",
+    "--check-modes", "--pd", "--inner-pd", "--report", "--wy-corner", "--wy-ratio", "--wa-corner", "--wa-ratio", "--effort", "--damping",
     "--check-damping", "--k-mb", "--d-mb", "--tau", "--pairs", "--k-i", "--k-s",
     // contact-modes
     "--omega", "--station", "--disk", "--eps", "--force", "--clearance", "--mu", "--beta", "--omega-c", "--omega-c-range", "--points",
@@ -265,8 +266,9 @@ fn design_hinf_rig(args: &Args) -> Result<(), String> {
     if !(sample_rate > 0.0) {
         return Err(format!("--sample-rate {sample_rate}: must be > 0 [Hz]"));
     }
+    let inner_pd = o.get("--inner-pd").map(PathBuf::from);
     let command_line = std::iter::once("rotorfmu".to_string()).chain(std::env::args().skip(1)).collect::<Vec<_>>().join(" ");
-    design::hinf_rig(&design::RigDesignArgs {
+    design::hinf_rig_with_inner_pd(&design::RigDesignArgs {
         rotor: &args.file,
         preset: preset.clone(),
         speed: number("--speed", 0.0)?,
@@ -293,7 +295,7 @@ fn design_hinf_rig(args: &Args) -> Result<(), String> {
         },
         design_damping: number("--damping", 0.0)?,
         check_damping: number("--check-damping", 0.0)?,
-    })
+    }, inner_pd.as_deref())
 }
 
 fn run() -> Result<(), String> {
