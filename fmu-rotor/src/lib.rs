@@ -35,6 +35,7 @@ use rotorsim::rotor::config::{Role, RotorConfig};
 use rotorsim::rotor::reduced::{ReducedRotor, Reduction, RotorStepper};
 use rotorsim::rotor::model::BASE_MOTION;
 use rotorsim::rotor::RotorModel;
+use rotorsim::linalg::PanelMatrix;
 
 struct StationIo {
     /// The mode-shape rows of the station's r_z and r_y, contiguous (`[rz; ry]`, 2N): the
@@ -88,9 +89,9 @@ pub struct RotorFmu {
     fastest_mode: f64,
     modal_force: Vec<f64>,
     unbalance: Vec<(f64, f64)>,
-    /// Station shapes by mode: entry `k * 2S + 2 i (+1)` is the r_z (r_y) of station `i` in mode
-    /// `k`, so each mode's column over all stations is contiguous.
-    shapes_by_mode: Vec<f64>,
+    /// Station shapes (2S x N): row `2 i` (`2 i + 1`) is the r_z (r_y) of station `i` in each
+    /// mode, in the panel layout of the products.
+    station_shapes: PanelMatrix,
     /// Scratch: station displacements then velocities (`[rz, ry]` per station).
     motion: Vec<f64>,
 }
@@ -115,20 +116,12 @@ impl RotorFmu {
     fn write_outputs(&mut self, v: &mut Values) {
         let housing = self.base.map(|b| v[b]);
         let (eta, rate) = self.stepper.linear.state().split_at(self.stepper.linear.rotor.modes);
-        // All station displacements and velocities at once, mode by mode: each mode adds its
-        // shape column times its coordinate (contiguous, vectorised), instead of one short dot
-        // product per output.
+        // All station displacements and velocities at once: two products with the station
+        // shapes, instead of one short dot product per output.
         let count = 2 * self.stations.len();
         let (displacement, velocity) = self.motion.split_at_mut(count);
-        displacement.fill(0.0);
-        velocity.fill(0.0);
-        for (k, column) in self.shapes_by_mode.chunks_exact(count).enumerate() {
-            let (q, dq) = (eta[k], rate[k]);
-            for ((d, v), c) in displacement.iter_mut().zip(velocity.iter_mut()).zip(column) {
-                *d += c * q;
-                *v += c * dq;
-            }
-        }
+        self.station_shapes.mul_vec(0, eta, displacement, 1.0, false);
+        self.station_shapes.mul_vec(0, rate, velocity, 1.0, false);
         for (i, s) in self.stations.iter().enumerate() {
             let motion = [displacement[2 * i], displacement[2 * i + 1], velocity[2 * i], velocity[2 * i + 1]];
             for ((var, value), base) in s.outputs.iter().zip(motion).zip(housing) {
@@ -291,13 +284,7 @@ impl Model for RotorFmu {
             .collect();
         let unbalance = vec![(0.0, 0.0); disks.len()];
         let count = 2 * io.len();
-        let mut shapes_by_mode = vec![0.0; modes * count];
-        for (i, s) in io.iter().enumerate() {
-            for k in 0..modes {
-                shapes_by_mode[k * count + 2 * i] = s.shape[k];
-                shapes_by_mode[k * count + 2 * i + 1] = s.shape[modes + k];
-            }
-        }
+        let station_shapes = PanelMatrix::from_fn(count, modes, |r, k| io[r / 2].shape[(r % 2) * modes + k]);
         Ok((
             t.build(),
             RotorFmu {
@@ -315,7 +302,7 @@ impl Model for RotorFmu {
                 previous_step: f64::NAN,
                 modal_force: vec![0.0; modes],
                 unbalance,
-                shapes_by_mode,
+                station_shapes,
                 motion: vec![0.0; 2 * count],
             },
         ))
@@ -375,6 +362,11 @@ impl Model for RotorFmu {
         for s in &self.stations {
             if let Some((fz, fy)) = s.force {
                 let (fz, fy) = (v[fz], v[fy]);
+                // Most station forces are zero in a closed loop (free disks, loads): adding
+                // their zero modal force would change nothing but the sign of a zero.
+                if fz == 0.0 && fy == 0.0 {
+                    continue;
+                }
                 let (z, y) = s.shape.split_at(self.modal_force.len());
                 for ((f, a), b) in self.modal_force.iter_mut().zip(z).zip(y) {
                     *f += a * fz + b * fy;

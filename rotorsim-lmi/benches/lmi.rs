@@ -10,21 +10,11 @@ use rotorsim::control::{hinf_synthesis, read_plant_json, HinfOptions};
 use rotorsim_lmi::lpv::{lpv_synthesis, LmiOptions};
 use std::path::PathBuf;
 use std::process::Command;
-use std::time::Instant;
+#[path = "../../rotorsim/benches/common/timing.rs"]
+mod timing;
+use timing::best_of;
 
 const FIXTURES: [&str; 4] = ["siso_textbook", "amb_one_axis", "mimo_distillation", "mimo_rigid_rotor"];
-
-fn best_of<T>(repeats: usize, mut f: impl FnMut() -> T) -> (f64, T) {
-    let mut best = f64::INFINITY;
-    let mut out = None;
-    for _ in 0..repeats {
-        let start = Instant::now();
-        let r = f();
-        best = best.min(start.elapsed().as_secs_f64());
-        out = Some(r);
-    }
-    (best, out.unwrap())
-}
 
 fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");

@@ -37,7 +37,7 @@
 
 use super::modal::ModalSolver;
 use super::model::{RotorModel, PSI_Y, PSI_Z, RY, RZ};
-use crate::linalg::{dot, expm};
+use crate::linalg::{expm, PanelMatrix};
 use faer::{c64, Mat};
 
 /// How many modes the reduced model keeps.
@@ -186,13 +186,14 @@ fn add_unbalance_forces(shapes: &[Vec<c64>], unbalance: &[(f64, f64)], factor: c
     any
 }
 
-/// Step matrices for one `(Omega, h)`, stored for the hot loop as one row-major block
-/// `[E | Gamma | Hc | -Hs]` (2N rows, 5N columns) acting on `[x; p; Re q; Im q]`, where `Gamma`,
-/// `Hc`, `Hs` are restricted to the columns of the velocity rows (the forces enter there).
+/// Step matrices for one `(Omega, h)`, stored for the hot loop as one block
+/// `[E | Gamma | Hc | -Hs]` (2N rows, 5N columns, in the panel layout of the products) acting on
+/// `[x; p; Re q; Im q]`, where `Gamma`, `Hc`, `Hs` are restricted to the columns of the velocity
+/// rows (the forces enter there).
 struct StepMatrices {
     omega: f64,
     h: f64,
-    rows: Vec<f64>,
+    rows: PanelMatrix,
     last_used: u64,
     held: HeldForcing,
 }
@@ -248,8 +249,8 @@ struct SpeedTable {
     h: f64,
     first_speed: f64,
     spacing: f64,
-    /// Row-major step matrices per grid speed, as in [`StepMatrices::rows`].
-    entries: Vec<Vec<f64>>,
+    /// Step matrices per grid speed, as in [`StepMatrices::rows`].
+    entries: Vec<PanelMatrix>,
 }
 
 impl SpeedTable {
@@ -338,8 +339,8 @@ impl RotorStepper {
         self.previous_omega = omega;
     }
 
-    /// Exact `[E | Gamma | Hc | -Hs]` at `(omega, h)`, row-major (2N x 5N).
-    fn step_matrices(&mut self, omega: f64, h: f64) -> Vec<f64> {
+    /// Exact `[E | Gamma | Hc | -Hs]` at `(omega, h)` (2N x 5N).
+    fn step_matrices(&mut self, omega: f64, h: f64) -> PanelMatrix {
         self.exact_computations += 1;
         let n = self.rotor.modes;
         let a = self.rotor.state_matrix(omega);
@@ -379,14 +380,7 @@ impl RotorStepper {
         let xb = expm(&balanced);
         let x = Mat::<f64>::from_fn(size, size, |r, c| xb[(r, c)] * scale[c] / scale[r]);
         // Columns 0..s: E; s..s+n: Gamma; s+n..s+2n: Hc; s+2n..s+3n: -Hs (the sin block).
-        let width = s + 3 * n;
-        let mut rows = vec![0.0; s * width];
-        for r in 0..s {
-            for c in 0..width {
-                rows[r * width + c] = x[(r, c)];
-            }
-        }
-        rows
+        PanelMatrix::from_fn(s, s + 3 * n, |r, c| x[(r, c)])
     }
 
     /// Index of the cached exact matrices for `(omega, h)`, computing them on a miss.
@@ -429,16 +423,17 @@ impl RotorStepper {
             let cells = ((2.0 * max_speed / spacing).ceil() as usize).max(2);
             let spacing_here = 2.0 * max_speed / cells as f64;
             let speeds: Vec<f64> = (0..=cells).map(|i| -max_speed + i as f64 * spacing_here).collect();
-            let entries: Vec<Vec<f64>> = speeds.iter().map(|&w| self.step_matrices(w, h)).collect();
+            let entries: Vec<PanelMatrix> = speeds.iter().map(|&w| self.step_matrices(w, h)).collect();
             let table = SpeedTable { h, first_speed: -max_speed, spacing: spacing_here, entries };
             // Probe between the last two grid speeds, where |Omega| and the error are largest;
             // within a stencil the error peaks half-way between grid speeds.
             let probe = max_speed - 0.5 * spacing_here;
             let exact = self.step_matrices(probe, h);
             let (first, w) = table.stencil(probe).expect("inside the table");
+            let [exact, a, b, c] = [&exact, &table.entries[first], &table.entries[first + 1], &table.entries[first + 2]].map(|m| m.storage());
             let scale = exact.iter().fold(0.0f64, |m, x| m.max(x.abs()));
             let error = (0..exact.len())
-                .map(|i| (w[0] * table.entries[first][i] + w[1] * table.entries[first + 1][i] + w[2] * table.entries[first + 2][i] - exact[i]).abs())
+                .map(|i| (w[0] * a[i] + w[1] * b[i] + w[2] * c[i] - exact[i]).abs())
                 .fold(0.0, f64::max)
                 / scale;
             if error <= SPEED_TABLE_TOLERANCE || cells > 100_000 {
@@ -481,12 +476,15 @@ impl RotorStepper {
         // Input vector [x; p; Re q; Im q] with the unbalance
         // q_k = (Omega^2 - j Omega') e^{j phi} sum_d me_d e^{j beta_d} U_dk; then
         // x+ = E x + Gamma p + Hc Re q - Hs Im q = Re(...(Hc + j Hs) q) as derived above.
-        let rotating = c64::new(omega * omega, -omega_dot) * c64::new(self.angle.cos(), self.angle.sin());
         self.input[..s].copy_from_slice(&self.state);
         self.input[s..s + n].copy_from_slice(modal_force);
-        self.input[s + n..].fill(0.0);
-        let (re_q, im_q) = self.input[s + n..].split_at_mut(n);
-        let rotating_force = add_unbalance_forces(&self.rotor.unbalance_shapes, unbalance, rotating, re_q, im_q);
+        // The rotor angle's cosine and sine only for an unbalance that is there.
+        let rotating_force = unbalance.iter().any(|&(me, _)| me != 0.0) && {
+            let rotating = c64::new(omega * omega, -omega_dot) * c64::new(self.angle.cos(), self.angle.sin());
+            self.input[s + n..].fill(0.0);
+            let (re_q, im_q) = self.input[s + n..].split_at_mut(n);
+            add_unbalance_forces(&self.rotor.unbalance_shapes, unbalance, rotating, re_q, im_q)
+        };
         let width = s + 3 * n;
         // Without a rotating force the Hc, Hs columns multiply zeros: skip them (2 of 5 blocks).
         let used = if rotating_force { width } else { s + n };
@@ -494,16 +492,11 @@ impl RotorStepper {
         if use_table {
             let table = self.table.as_ref().expect("built above");
             let (first, w) = table.stencil(omega).expect("omega is inside the table");
-            let [a, b, c] = [&table.entries[first], &table.entries[first + 1], &table.entries[first + 2]];
-            for (r, next) in self.state.iter_mut().enumerate() {
-                let span = r * width..r * width + used;
-                *next = w[0] * dot(&a[span.clone()], input) + w[1] * dot(&b[span.clone()], input) + w[2] * dot(&c[span], input);
-            }
+            table.entries[first].mul_vec(0, input, &mut self.state, w[0], false);
+            table.entries[first + 1].mul_vec(0, input, &mut self.state, w[1], true);
+            table.entries[first + 2].mul_vec(0, input, &mut self.state, w[2], true);
         } else {
-            let m = &self.cache[cached];
-            for (r, next) in self.state.iter_mut().enumerate() {
-                *next = dot(&m.rows[r * width..r * width + used], input);
-            }
+            self.cache[cached].rows.mul_vec(0, input, &mut self.state, 1.0, false);
         }
         crate::linalg::flush_tiny(&mut self.state);
         self.angle += omega * h;
@@ -514,7 +507,6 @@ impl RotorStepper {
     fn advance_held(&mut self, cached: usize, omega: f64, omega_dot: f64, h: f64, modal_force: &[f64], unbalance: &[(f64, f64)]) {
         let n = self.rotor.modes;
         let s = 2 * n;
-        let width = s + 3 * n;
         let m = &mut self.cache[cached];
         if !m.held.matches(omega_dot, modal_force, unbalance) {
             let held = &mut m.held;
@@ -528,25 +520,33 @@ impl RotorStepper {
             self.input[..2 * n].fill(0.0);
             let (re_q, im_q) = self.input[..2 * n].split_at_mut(n);
             held.rotating = add_unbalance_forces(&self.rotor.unbalance_shapes, unbalance, factor, re_q, im_q);
-            let (re_q0, im_q0) = self.input[..2 * n].split_at(n);
             held.constant.resize(s, 0.0);
             held.cos_part.resize(s, 0.0);
             held.sin_part.resize(s, 0.0);
-            for r in 0..s {
-                let row = &m.rows[r * width..(r + 1) * width];
-                let (gamma, cos_block, sin_block) = (&row[s..s + n], &row[s + n..s + 2 * n], &row[s + 2 * n..]);
-                held.constant[r] = dot(gamma, modal_force);
-                // Re q = Re Q0 cos - Im Q0 sin, Im q = Re Q0 sin + Im Q0 cos.
-                held.cos_part[r] = if held.rotating { dot(cos_block, re_q0) + dot(sin_block, im_q0) } else { 0.0 };
-                held.sin_part[r] = if held.rotating { dot(sin_block, re_q0) - dot(cos_block, im_q0) } else { 0.0 };
+            m.rows.mul_vec(s, modal_force, &mut held.constant, 1.0, false);
+            if held.rotating {
+                // Re q = Re Q0 cos - Im Q0 sin, Im q = Re Q0 sin + Im Q0 cos, so with the columns
+                // [Hc | -Hs]: the cos part is [Hc | -Hs] [Re Q0; Im Q0], the sin part
+                // [Hc | -Hs] [-Im Q0; Re Q0].
+                let (q0, swapped) = self.input[..4 * n].split_at_mut(2 * n);
+                for k in 0..n {
+                    swapped[k] = -q0[n + k];
+                    swapped[n + k] = q0[k];
+                }
+                m.rows.mul_vec(s + n, q0, &mut held.cos_part, 1.0, false);
+                m.rows.mul_vec(s + n, swapped, &mut held.sin_part, 1.0, false);
+            } else {
+                held.cos_part.fill(0.0);
+                held.sin_part.fill(0.0);
             }
             held.valid = true;
         }
         let held = &m.held;
         let (cos, sin) = if held.rotating { (self.angle.cos(), self.angle.sin()) } else { (0.0, 0.0) };
         self.input[..s].copy_from_slice(&self.state);
+        m.rows.mul_vec(0, &self.input[..s], &mut self.state, 1.0, false);
         for (r, next) in self.state.iter_mut().enumerate() {
-            *next = dot(&m.rows[r * width..r * width + s], &self.input[..s]) + held.constant[r] + cos * held.cos_part[r] + sin * held.sin_part[r];
+            *next = *next + held.constant[r] + cos * held.cos_part[r] + sin * held.sin_part[r];
         }
         crate::linalg::flush_tiny(&mut self.state);
         self.angle += omega * h;
