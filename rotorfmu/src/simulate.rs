@@ -4,16 +4,17 @@
 //! instance steps from the same inputs, then every connection's output is copied to its input.
 
 mod fmu;
+mod record;
 mod ssd;
 
 use std::collections::HashMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
 use crate::verify::model::VarType;
 use fmu::{Instance, Library};
+use record::{ColumnKind, Recorder};
 use ssd::Value;
 
 pub const USAGE: &str = "\
@@ -271,24 +272,16 @@ struct Column {
     var_type: VarType,
 }
 
-fn format_row(out: &mut String, floats: &mut zmij::Buffer, time: f64, columns: &[Column], exchange: &[Exchange]) {
-    use std::fmt::Write as _;
-    // The shortest text that reads back as the same double (zmij, as serde_json).
-    out.push_str(floats.format(time));
-    for c in columns {
+/// The recorded columns' values after an exchange (Integers and Booleans exactly as doubles).
+fn row_values<'a>(columns: &'a [Column], exchange: &'a [Exchange]) -> impl Iterator<Item = f64> + 'a {
+    columns.iter().map(move |c| {
         let ex = &exchange[c.instance];
-        out.push(',');
         match c.var_type {
-            VarType::Real => out.push_str(floats.format(ex.read_real_values[c.slot])),
-            VarType::Integer => {
-                let _ = write!(out, "{}", ex.read_integer_values[c.slot]);
-            }
-            _ => {
-                let _ = write!(out, "{}", ex.read_boolean_values[c.slot]);
-            }
+            VarType::Real => ex.read_real_values[c.slot],
+            VarType::Integer => f64::from(ex.read_integer_values[c.slot]),
+            _ => f64::from(ex.read_boolean_values[c.slot]),
         }
-    }
-    out.push('\n');
+    })
 }
 
 pub fn main(args: &[String]) -> ExitCode {
@@ -482,20 +475,10 @@ fn run(o: &Options) -> Result<(), String> {
     system.exchange(start)?;
 
     let out_path = o.out.clone().unwrap_or_else(|| PathBuf::from("result.csv"));
-    let file = std::fs::File::create(&out_path).map_err(|e| format!("{}: {e}", out_path.display()))?;
-    let mut csv = std::io::BufWriter::with_capacity(1 << 20, file);
-    let mut header = String::from("time");
-    for c in &columns {
-        header.push(',');
-        header.push_str(&c.name);
-    }
-    header.push('\n');
-    let write_err = |e: std::io::Error| format!("{}: {e}", out_path.display());
-    csv.write_all(header.as_bytes()).map_err(write_err)?;
-    let mut row = String::with_capacity(64 * (columns.len() + 1));
-    let mut floats = zmij::Buffer::new();
-    format_row(&mut row, &mut floats, time_of(0), &columns, &system.exchange);
-    csv.write_all(row.as_bytes()).map_err(write_err)?;
+    let names: Vec<String> = columns.iter().map(|c| c.name.clone()).collect();
+    let kinds = columns.iter().map(|c| if c.var_type == VarType::Real { ColumnKind::Real } else { ColumnKind::Integer }).collect();
+    let mut csv = Recorder::create(&out_path, &names, kinds)?;
+    csv.push(time_of(0), row_values(&columns, &system.exchange))?;
 
     let mut timing = Timing { do_step: vec![0.0; system.instances.len()], ..Timing::default() };
     let mut next_change = 0;
@@ -519,14 +502,12 @@ fn run(o: &Options) -> Result<(), String> {
             timing.exchange += before.elapsed().as_secs_f64();
         }
         let before = o.timing.then(Instant::now);
-        row.clear();
-        format_row(&mut row, &mut floats, time_of(k + 1), &columns, &system.exchange);
-        csv.write_all(row.as_bytes()).map_err(write_err)?;
+        csv.push(time_of(k + 1), row_values(&columns, &system.exchange))?;
         if let Some(before) = before {
             timing.record += before.elapsed().as_secs_f64();
         }
     }
-    csv.flush().map_err(write_err)?;
+    csv.finish()?;
     let wall = started.elapsed().as_secs_f64();
     let end_time = time_of(steps);
     for instance in &system.instances {
@@ -544,7 +525,7 @@ fn run(o: &Options) -> Result<(), String> {
             eprintln!("  fmi2DoStep {:<12} {:8.3} s  {:7.3} us/step", c.name, timing.do_step[i], timing.do_step[i] / steps.max(1) as f64 * 1e6);
         }
         eprintln!("  exchange (get/set) {:8.3} s  {:7.3} us/step", timing.exchange, timing.exchange / steps.max(1) as f64 * 1e6);
-        eprintln!("  CSV rows           {:8.3} s  {:7.3} us/step", timing.record, timing.record / steps.max(1) as f64 * 1e6);
+        eprintln!("  CSV rows (to writer) {:6.3} s  {:7.3} us/step", timing.record, timing.record / steps.max(1) as f64 * 1e6);
     }
     Ok(())
 }
