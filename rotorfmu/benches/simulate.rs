@@ -12,7 +12,8 @@
 //!
 //! `cargo bench -p rotorfmu --bench simulate` (DURATION=5 by default, in simulated seconds;
 //! SYSTEMS=rig_pd,rig_recovery by default, also rig_hinf_hard, rig_hinf_soft; FMPY=1 adds one run
-//! of fmpy's simulate_ssp per system).
+//! of fmpy's simulate_ssp per system; BASELINE=DIR adds an older build, DIR/rotorfmu with its SSPs in
+//! DIR/ssp/, in runs alternating with this build's, and the speed-up between the two).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -100,9 +101,9 @@ fn bench(root: &std::path::Path, system: &str, duration: f64) {
     let changes = scenario(system);
     let out = std::env::temp_dir().join(format!("rotorfmu-bench-simulate-{}.csv", std::process::id()));
     // Whole process; the stepping (initialization on) is what `simulate` reports on stderr.
-    let (ours_total, ours_stepping) = best_of(3, || {
+    let run = |binary: &std::path::Path, ssp: &std::path::Path| -> (f64, f64) {
         let start = Instant::now();
-        let mut command = Command::new(env!("CARGO_BIN_EXE_rotorfmu"));
+        let mut command = Command::new(binary);
         command.args(["simulate", ssp.to_str().unwrap(), "--stop", &duration.to_string(), "--out", out.to_str().unwrap()]);
         for (t, instance, variable, value) in &changes {
             command.args(["--change", &format!("{t}:{instance}.{variable}={value:?}")]);
@@ -113,7 +114,29 @@ fn bench(root: &std::path::Path, system: &str, duration: f64) {
         assert!(o.status.success(), "{stderr}");
         let stepping = stderr.split(" s wall clock").next().and_then(|s| s.rsplit(' ').next()).and_then(|s| s.parse::<f64>().ok()).expect("simulate's summary line");
         (total, stepping)
+    };
+    let ours_binary = PathBuf::from(env!("CARGO_BIN_EXE_rotorfmu"));
+    // BASELINE=DIR: an older build to compare with in the same run (DIR/rotorfmu and its SSPs
+    // in DIR/ssp/), its runs alternating with ours so that both see the same machine load.
+    let baseline = std::env::var_os("BASELINE").map(PathBuf::from);
+    let runs = if baseline.is_some() { 7 } else { 3 };
+    let mut baseline_best = (f64::INFINITY, f64::INFINITY);
+    let (ours_total, ours_stepping) = best_of(runs, || {
+        if let Some(dir) = &baseline {
+            let (t, s) = run(&dir.join("rotorfmu"), &dir.join(format!("ssp/{system}.ssp")));
+            baseline_best = (baseline_best.0.min(t), baseline_best.1.min(s));
+        }
+        run(&ours_binary, &ssp)
     });
+    if baseline.is_some() {
+        println!(
+            "{system}.ssp: baseline (BASELINE) stepping {:.1}x, this build {:.1}x: this build faster by {:.2} (stepping), {:.2} (whole); best of {runs} alternating runs each",
+            duration / baseline_best.1,
+            duration / ours_stepping,
+            baseline_best.1 / ours_stepping,
+            baseline_best.0 / ours_total
+        );
+    }
     let _ = std::fs::remove_file(&out);
     let python = root.join(".venv/bin/python");
     let json = serde_json::to_string(&changes.iter().map(|(t, i, v, x)| serde_json::json!([t, i, v, x])).collect::<Vec<_>>()).unwrap();
