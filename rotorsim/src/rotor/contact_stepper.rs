@@ -335,8 +335,18 @@ impl ContactRotorStepper {
     fn motion(&self, j: usize) -> [f64; 4] {
         let c = &self.contacts[j];
         let (eta, rate) = self.linear.state().split_at(self.linear.rotor.modes);
-        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-        [dot(&c.shape_z, eta), dot(&c.shape_y, eta), dot(&c.shape_z, rate), dot(&c.shape_y, rate)]
+        // The four sums in one loop: four independent chains of additions instead of four
+        // chains one after the other (each addition waits for the previous one), once per
+        // contact sub-step. Each sum is still taken in mode order from -0.0, as `Iterator::sum`
+        // does, so the results are the same to the bit.
+        let mut m = [-0.0f64; 4];
+        for (((&z, &y), &q), &dq) in c.shape_z.iter().zip(&c.shape_y).zip(eta).zip(rate) {
+            m[0] += z * q;
+            m[1] += y * q;
+            m[2] += z * dq;
+            m[3] += y * dq;
+        }
+        m
     }
 
     /// Radial distance of a point from ring `j`'s centre, relative to the housing.
