@@ -1,27 +1,84 @@
-//! `rotorfmu design lpv`: gain-scheduled H-infinity synthesis by LMIs (SPEC 8, thesis 3.5-3.6) on
-//! `rotorsim-lmi`, for a generic polytope of augmented plants or for the rig on [0, Omega_max].
+//! `rotorfmu design lpv`: gain-scheduled H-infinity synthesis (SPEC 8, thesis 3.5-3.6) by LMIs
+//! (`rotorsim-lmi`) or from one Riccati pair (`rotorsim::control::hinf_lpv`), for a generic
+//! polytope of augmented plants or for the rig on [0, Omega_max].
 
 use crate::design::{controller_law, system as json_system, toml_matrix};
-use rotorsim::control::amb_design::{check_loop, plant_with_modes};
+use rotorsim::control::amb_design::{check_loop, plant_with_modes, sampled_spectral_radius};
 use rotorsim::control::amb_plant::{augmented_plant, balancing_scaling, scale_states, AmbPlantSpec, HinfWeights};
-use rotorsim::control::{hinf_norm, lft_lower, read_plant_json, AugmentedPlant};
+use rotorsim::control::hinf_lpv::{riccati_lpv_synthesis, RiccatiLpvDesign, RiccatiLpvOptions};
+use rotorsim::control::{hinf_norm, lft_lower, read_plant_json, AugmentedPlant, StateSpace};
 use rotorsim::rotor::{RotorConfig, RotorModel};
 use rotorsim_lmi::lpv::{bounded_real_lmi, interpolate, lpv_synthesis, segment_weights, LmiOptions, LpvDesign};
 use std::path::{Path, PathBuf};
 
 pub const USAGE: &str = "\
-  rotorfmu design lpv <vertex0.json> <vertex1.json> ... [-o <report.json>]
-      Polytopic H-infinity synthesis by LMIs (Clarabel's PSD cone, docs/CONTROL.md): vertex
-      plants in the `design hinf` JSON format sharing B2, C2, D12, D21 (D22 = 0). Reports gamma,
-      the solver status, the vertex controllers and, for two vertices, the scheduled loop at 21
-      points of the segment (stability, norm, the common Lyapunov certificate).
+  rotorfmu design lpv <vertex0.json> <vertex1.json> ... [--method lmi|riccati] [--decay-rate A] [-o <report.json>]
+      Polytopic H-infinity synthesis (docs/CONTROL.md): vertex plants in the `design hinf` JSON
+      format sharing B2, C2, D12, D21 (D22 = 0). `lmi` (default): the LMIs on Clarabel's PSD
+      cone, any number of vertices. `riccati`: two vertices differing in A only, one Riccati
+      pair with a bound on the speed dependence, closed-loop poles left of -A (default 0.5 1/s).
+      Reports gamma, the vertex controllers and, for two vertices, the scheduled loop at 21
+      points of the segment (stability, norm, and for `lmi` the common Lyapunov certificate).
   rotorfmu design lpv --rotor <rotor.toml> --preset hard|soft [--omega-max W] [--modes N]
+                      [--method riccati|lmi] [--decay-rate A] [--check-modes M]
                       [--sample-rate HZ] [--pd-controller <pd.toml>] [--report <r.json>] [-o <controller.toml>]
-      The rig's LPV controller on [0, W] (default 628 rad/s, 4 modes): vertex plants at 0 and W
-      (only A depends on the speed), written as a controller description with [model.lpv]
-      scheduled on the Omega input. Fails with the solver's reasons when no certified design is
-      found (today the case for the rig: docs/CONTROL.md).
+      The rig's LPV controller on [0, W] (default 628 rad/s, 4 modes, method riccati): vertex
+      plants at 0 and W (only A depends on the speed), written as a controller description with
+      [model.lpv] scheduled on the Omega input, and a report with the loop at 21 speeds on the
+      design model and on M modes (default 40). The LMI method fails on the rig (docs/CONTROL.md).
 ";
+
+/// What both methods deliver: vertex controllers with a certified level.
+struct Scheduled {
+    gamma: f64,
+    controllers: Vec<StateSpace>,
+    report: serde_json::Value,
+}
+
+fn riccati_json(d: &RiccatiLpvDesign, options: &RiccatiLpvOptions, seconds: f64) -> serde_json::Value {
+    serde_json::json!({
+        "method": "riccati",
+        "gamma": d.gamma,
+        "gamma_certified": d.gamma,
+        "riccati_gamma": d.riccati_gamma,
+        "vertex_lti_optima": d.vertex_optima,
+        "vertex_norms": d.vertex_norms,
+        "decay_rate_per_s": options.decay_rate,
+        "uncertainty_scale": d.scale,
+        "rank_of_dA": d.rank,
+        "certificate": d.certificate.iter().map(|c| serde_json::json!({"largest_eigenvalue": c.largest, "rounding_bound": c.rounding})).collect::<Vec<_>>(),
+        "riccati_pairs_tried": d.evaluations,
+        "seconds": seconds,
+        "controller_order": d.controllers[0].order(),
+    })
+}
+
+fn lmi_scheduled(vertices: &[AugmentedPlant]) -> Result<(Scheduled, LpvDesign), String> {
+    let design = lpv_synthesis(vertices, &LmiOptions::default())?;
+    let mut report = design_json(&design);
+    report["method"] = serde_json::json!("lmi");
+    Ok((Scheduled { gamma: design.gamma_controllers, controllers: design.controllers.clone(), report }, design))
+}
+
+fn riccati_scheduled(vertices: &[AugmentedPlant], options: &std::collections::HashMap<&str, String>) -> Result<Scheduled, String> {
+    let decay_rate = match options.get("--decay-rate") {
+        Some(v) => v.parse::<f64>().ok().filter(|x| x.is_finite() && *x >= 0.0).ok_or_else(|| format!("design lpv: --decay-rate must be a number >= 0 [1/s], got '{v}'"))?,
+        None => RiccatiLpvOptions::default().decay_rate,
+    };
+    let ropts = RiccatiLpvOptions { decay_rate, ..RiccatiLpvOptions::default() };
+    let started = std::time::Instant::now();
+    let design = riccati_lpv_synthesis(vertices, &ropts)?;
+    let report = riccati_json(&design, &ropts, started.elapsed().as_secs_f64());
+    Ok(Scheduled { gamma: design.gamma, controllers: design.controllers, report })
+}
+
+/// `--method`: `lmi` or `riccati`, or the default.
+fn method<'a>(options: &'a std::collections::HashMap<&str, String>, default: &'a str) -> Result<&'a str, String> {
+    match options.get("--method").map(String::as_str).unwrap_or(default) {
+        m @ ("lmi" | "riccati") => Ok(m),
+        other => Err(format!("design lpv: --method {other}: lmi or riccati")),
+    }
+}
 
 fn design_json(d: &LpvDesign) -> serde_json::Value {
     serde_json::json!({
@@ -38,7 +95,7 @@ fn design_json(d: &LpvDesign) -> serde_json::Value {
 
 /// The scheduled loop at `points` points of a two-vertex segment: spectral abscissa, norm
 /// (Hamiltonian bisection) and the bounded-real LMI with the common Lyapunov matrix.
-fn segment_checks(vertices: &[AugmentedPlant], design: &LpvDesign, points: usize) -> Result<Vec<serde_json::Value>, String> {
+fn segment_checks(vertices: &[AugmentedPlant], controllers: &[StateSpace], lmi: Option<&LpvDesign>, points: usize) -> Result<Vec<serde_json::Value>, String> {
     let mut out = Vec::new();
     for k in 0..points {
         let theta = k as f64 / (points - 1) as f64;
@@ -48,12 +105,15 @@ fn segment_checks(vertices: &[AugmentedPlant], design: &LpvDesign, points: usize
         plant.sys.b = &rotorsim::control::dense::scale(&vertices[0].sys.b, w[0]) + &rotorsim::control::dense::scale(&vertices[1].sys.b, w[1]);
         plant.sys.c = &rotorsim::control::dense::scale(&vertices[0].sys.c, w[0]) + &rotorsim::control::dense::scale(&vertices[1].sys.c, w[1]);
         plant.sys.d = &rotorsim::control::dense::scale(&vertices[0].sys.d, w[0]) + &rotorsim::control::dense::scale(&vertices[1].sys.d, w[1]);
-        let controller = interpolate(&design.controllers, &w);
+        let controller = interpolate(controllers, &w);
         let closed = lft_lower(&plant.sys, plant.nu, plant.ny, &controller)?;
         let abscissa = closed.poles()?.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
         let norm = if abscissa < 0.0 { Some(hinf_norm(&closed, 1e-6)?.value) } else { None };
-        let certificate = bounded_real_lmi(&closed, &design.lyapunov, design.gamma_controllers)?;
-        out.push(serde_json::json!({"theta": theta, "spectral_abscissa": abscissa, "norm": norm, "bounded_real_lmi_relative_eigenvalue": certificate}));
+        let mut point = serde_json::json!({"theta": theta, "spectral_abscissa": abscissa, "norm": norm});
+        if let Some(design) = lmi {
+            point["bounded_real_lmi_relative_eigenvalue"] = serde_json::json!(bounded_real_lmi(&closed, &design.lyapunov, design.gamma_controllers)?);
+        }
+        out.push(point);
     }
     Ok(out)
 }
@@ -75,7 +135,7 @@ pub fn main(args: &[String]) -> Result<(), String> {
     let mut words = args.iter();
     while let Some(word) = words.next() {
         match word.as_str() {
-            "-o" | "--output" | "--rotor" | "--preset" | "--omega-max" | "--modes" | "--sample-rate" | "--pd-controller" | "--report" => {
+            "-o" | "--output" | "--rotor" | "--preset" | "--omega-max" | "--modes" | "--sample-rate" | "--pd-controller" | "--report" | "--method" | "--decay-rate" | "--check-modes" => {
                 let value = words.next().ok_or_else(|| format!("design lpv: {word} needs a value\n{USAGE}"))?;
                 options.insert(word.as_str(), value.clone());
             }
@@ -87,12 +147,12 @@ pub fn main(args: &[String]) -> Result<(), String> {
     match options.get("--rotor") {
         Some(rotor) if files.is_empty() => rig(Path::new(rotor), &options, output.as_deref()),
         Some(_) => Err(format!("design lpv: give vertex plant files or --rotor, not both\n{USAGE}")),
-        None if files.len() >= 1 => generic(&files, output.as_deref()),
+        None if files.len() >= 1 => generic(&files, &options, output.as_deref()),
         None => Err(format!("design lpv: no vertex plant files and no --rotor\n{USAGE}")),
     }
 }
 
-fn generic(files: &[PathBuf], output: Option<&Path>) -> Result<(), String> {
+fn generic(files: &[PathBuf], options: &std::collections::HashMap<&str, String>, output: Option<&Path>) -> Result<(), String> {
     let vertices = files
         .iter()
         .map(|f| {
@@ -100,14 +160,20 @@ fn generic(files: &[PathBuf], output: Option<&Path>) -> Result<(), String> {
             read_plant_json(&text).map_err(|e| format!("{}: {e}", f.display()))
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let design = lpv_synthesis(&vertices, &LmiOptions::default()).map_err(|e| format!("design lpv: {e}"))?;
-    let mut report = design_json(&design);
+    let method = method(options, "lmi")?;
+    let (scheduled, lmi) = if method == "lmi" {
+        let (s, d) = lmi_scheduled(&vertices).map_err(|e| format!("design lpv: {e}"))?;
+        (s, Some(d))
+    } else {
+        (riccati_scheduled(&vertices, options).map_err(|e| format!("design lpv: {e}"))?, None)
+    };
+    let mut report = scheduled.report.clone();
     report["vertices"] = serde_json::json!(files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>());
-    report["controllers"] = serde_json::json!(design.controllers.iter().map(json_system).collect::<Vec<_>>());
+    report["controllers"] = serde_json::json!(scheduled.controllers.iter().map(json_system).collect::<Vec<_>>());
     if vertices.len() == 2 {
-        report["segment"] = serde_json::json!(segment_checks(&vertices, &design, 21)?);
+        report["segment"] = serde_json::json!(segment_checks(&vertices, &scheduled.controllers, lmi.as_ref(), 21)?);
     }
-    eprintln!("gamma {:.6} (certified {:.6}), {:?}", design.gamma, design.gamma_controllers, design.status);
+    eprintln!("{method}: certified gamma {:.6}", scheduled.gamma);
     write_text(output, &(serde_json::to_string_pretty(&report).expect("plain numbers") + "\n"))
 }
 
@@ -121,6 +187,7 @@ fn rig(rotor: &Path, options: &std::collections::HashMap<&str, String>, output: 
     };
     let preset = options.get("--preset").ok_or_else(|| format!("design lpv --rotor: --preset hard|soft is required\n{USAGE}"))?;
     let weights = HinfWeights::preset(preset).map_err(|e| format!("design lpv: --preset: {e}"))?;
+    let method = method(options, "riccati")?;
     let omega_max = number("--omega-max", 628.0)?;
     let sample_rate = number("--sample-rate", 8192.0)?;
     let modes = match options.get("--modes") {
@@ -142,24 +209,47 @@ fn rig(rotor: &Path, options: &std::collections::HashMap<&str, String>, output: 
     for v in &mut vertices {
         v.sys = scale_states(&v.sys, &scaling);
     }
+    let check_modes = match options.get("--check-modes") {
+        Some(v) => v.parse::<usize>().ok().filter(|&m| m > 0).ok_or_else(|| format!("design lpv: --check-modes must be a positive integer, got '{v}'"))?,
+        None => 40,
+    };
     let started = std::time::Instant::now();
-    let design = lpv_synthesis(&vertices, &LmiOptions::default()).map_err(|e| {
+    let failed = |e: String| {
         format!(
-            "design lpv: no certified LPV controller for {} on [0, {omega_max}] rad/s ({modes} modes, preset {preset}, augmented order {}) after {:.0} s: {e}",
+            "design lpv: no certified LPV controller ({method}) for {} on [0, {omega_max}] rad/s ({modes} modes, preset {preset}, augmented order {}) after {:.0} s: {e}",
             rotor.display(),
             vertices[0].sys.order(),
             started.elapsed().as_secs_f64()
         )
-    })?;
-    // The scheduled loop on a speed grid of the design model.
+    };
+    let design = if method == "lmi" { lmi_scheduled(&vertices).map_err(failed)?.0 } else { riccati_scheduled(&vertices, options).map_err(failed)? };
+    // The scheduled loop on a speed grid: the augmented closed loop's norm (independent of the
+    // certificate), and the bearing loop on the design model and on `check_modes` modes
+    // (spillover), continuous and sampled at the controller FMU's rate.
     let mut checks = Vec::new();
     for k in 0..=20 {
         let speed = omega_max * k as f64 / 20.0;
         let controller = interpolate(&design.controllers, &segment_weights(speed, 0.0, omega_max));
+        let mut plant = augmented_plant(&plant_with_modes(&model, &spec, modes, speed).map_err(at)?, &weights)?;
+        plant.sys = scale_states(&plant.sys, &scaling);
+        let closed = lft_lower(&plant.sys, plant.nu, plant.ny, &controller)?;
+        let norm = if closed.is_stable()? { Some(hinf_norm(&closed, 1e-6)?.value) } else { None };
         let c = check_loop(&model, &spec, modes, speed, &controller).map_err(at)?;
-        checks.push(serde_json::json!({"speed_rad_s": speed, "max_real_part": c.max_real_part, "peak_sigma_H_m_per_N": if c.peak_h.is_finite() { serde_json::json!(c.peak_h) } else { serde_json::Value::Null }}));
+        let full = check_loop(&model, &spec, check_modes, speed, &controller).map_err(at)?;
+        let sampled = sampled_spectral_radius(&model, &spec, check_modes, speed, &controller, sample_rate).map_err(at)?;
+        let finite = |x: f64| if x.is_finite() { serde_json::json!(x) } else { serde_json::Value::Null };
+        checks.push(serde_json::json!({
+            "speed_rad_s": speed,
+            "augmented_norm": norm,
+            "max_real_part": c.max_real_part,
+            "peak_sigma_H_m_per_N": finite(c.peak_h),
+            "check_modes_max_real_part": full.max_real_part,
+            "check_modes_peak_sigma_H_m_per_N": finite(full.peak_h),
+            "sampled_spectral_radius": sampled,
+        }));
     }
-    let mut report = design_json(&design);
+    let mut report = design.report.clone();
+    report["check_modes"] = serde_json::json!(check_modes);
     report["rotor"] = serde_json::json!(rotor.display().to_string());
     report["preset"] = serde_json::json!(preset);
     report["omega_max_rad_s"] = serde_json::json!(omega_max);
@@ -169,10 +259,9 @@ fn rig(rotor: &Path, options: &std::collections::HashMap<&str, String>, output: 
         std::fs::write(path, serde_json::to_string_pretty(&report).expect("plain numbers") + "\n").map_err(|e| format!("{path}: {e}"))?;
     }
     let mut out = format!(
-        "# LPV H-infinity controller of the thesis rig (SPEC 8), preset \"{preset}\", on [0, {omega_max}] rad/s, {modes} modes;\n# gamma {:.6} (certified {:.6}). Generated by rotorfmu design lpv.\nfmu = \"controller\"\nmodel_name = \"Thesis rig LPV H-infinity ({preset}), gamma {:.4}, {} states, {} Hz\"\n\n[model]\nsample_rate = {sample_rate:?}\n\n",
+        "# LPV H-infinity controller of the thesis rig (SPEC 8), preset \"{preset}\", on [0, {omega_max}] rad/s, {modes} modes;\n# certified gamma {:.6} ({method} method). Generated by rotorfmu design lpv.\nfmu = \"controller\"\nmodel_name = \"Thesis rig LPV H-infinity ({preset}), gamma {:.4}, {} states, {} Hz\"\n\n[model]\nsample_rate = {sample_rate:?}\n\n",
         design.gamma,
-        design.gamma_controllers,
-        design.gamma_controllers,
+        design.gamma,
         design.controllers[0].order(),
         sample_rate
     );

@@ -229,6 +229,41 @@ fn design_lpv_certifies_the_scheduled_loop_and_refuses_bad_vertices() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `design lpv --rotor` (Riccati method, 4 modes, checked on the design model): the report's
+/// certified gamma is not below either vertex's LTI optimum, the scheduled loop's norm at each of
+/// 21 speeds (the augmented plant built at that speed, Hamiltonian bisection) is at most gamma,
+/// its poles are left of the decay rate, and the written description is a two-vertex
+/// `[model.lpv]` controller.
+#[test]
+fn design_lpv_for_the_rig_writes_a_certified_scheduled_controller() {
+    let dir = std::env::temp_dir().join(format!("rotorfmu-rig-lpv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let rig = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig.toml");
+    let (report_path, controller_path) = (dir.join("report.json"), dir.join("rig-lpv.toml"));
+    let pd = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig-pd-controller.toml");
+    let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard", "--modes", "4", "--check-modes", "4", "--pd-controller", pd, "--report", report_path.to_str().unwrap(), "-o", controller_path.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report_path).unwrap()).unwrap();
+    assert_eq!(report["method"], "riccati");
+    let gamma = report["gamma_certified"].as_f64().unwrap();
+    for optimum in report["vertex_lti_optima"].as_array().unwrap() {
+        assert!(gamma >= optimum.as_f64().unwrap(), "certified {gamma} below a vertex optimum {optimum}");
+    }
+    let decay = report["decay_rate_per_s"].as_f64().unwrap();
+    let checks = report["checks"].as_array().unwrap();
+    assert_eq!(checks.len(), 21);
+    for c in checks {
+        assert!(c["augmented_norm"].as_f64().unwrap() <= gamma * (1.0 + 1e-6), "{c}");
+        assert!(c["max_real_part"].as_f64().unwrap() < -decay, "{c}");
+    }
+    let text = std::fs::read_to_string(&controller_path).unwrap();
+    assert!(text.contains("[model.lpv]") && text.matches("[[model.lpv.vertices]]").count() == 2, "{text}");
+    let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard", "--method", "simplex"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && stderr.contains("simplex"), "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// `design hinf --rotor ... --report`: every stable check carries the exact multi-loop disk
 /// margins (structured singular value) at input and output, bracketed by bounds that met, and
 /// consistent with the report's other margins: above the unstructured bound, below the worst

@@ -21,8 +21,15 @@ fn main() {
         v.sys = scale_states(&v.sys, &scaling);
     }
     println!("order {}", vertices[0].sys.order());
+    if let Ok(g) = std::env::var("ONE") {
+        let g: f64 = g.parse().unwrap();
+        let s: f64 = std::env::var("S").map(|v| v.parse().unwrap()).unwrap_or(1.0);
+        let options = RiccatiLpvOptions { verbose: true, regularisation: std::env::var("REG").map(|s| s.parse().unwrap()).unwrap_or(0.0), decay_rate: std::env::var("DECAY").map(|s| s.parse().unwrap()).unwrap_or(0.5), ..Default::default() };
+        println!("{:?}", rotorsim::control::hinf_lpv::riccati_lpv_at(&vertices, &options, s, g).map(|d| (d.gamma, d.vertex_norms, d.certificate)));
+        return;
+    }
     let t0 = std::time::Instant::now();
-    match riccati_lpv_synthesis(&vertices, &RiccatiLpvOptions { verbose: std::env::var("V").is_ok(), regularisation: std::env::var("REG").map(|s| s.parse().unwrap()).unwrap_or(1e-6), ..Default::default() }) {
+    match riccati_lpv_synthesis(&vertices, &RiccatiLpvOptions { verbose: std::env::var("V").is_ok(), regularisation: std::env::var("REG").map(|s| s.parse().unwrap()).unwrap_or(0.0), decay_rate: std::env::var("DECAY").map(|s| s.parse().unwrap()).unwrap_or(0.5), ..Default::default() }) {
         Ok(d) => println!("gamma {:.4} (vertex optima {:?}), s {:.3e}, rank {}, certificate {:?}, vertex norms {:?}, {} evaluations, {:.2} s", d.gamma, d.vertex_optima, d.scale, d.rank, d.certificate, d.vertex_norms, d.evaluations, t0.elapsed().as_secs_f64()),
         Err(e) => println!("failed: {e} ({:.2} s)", t0.elapsed().as_secs_f64()),
     }

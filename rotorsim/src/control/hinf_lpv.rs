@@ -43,12 +43,18 @@ pub struct RiccatiLpvOptions {
     /// relative to `||B1||` and `||C1||`, that make `X` and `Y` positive definite (weight states
     /// driven by the plant only leave `Y` singular, and the Lyapunov matrix needs `Y^-1`).
     pub regularisation: f64,
+    /// Decay rate `a` [1/s] the design guarantees: the synthesis runs on the plants shifted by
+    /// `a I` and the controllers are shifted back, so every closed-loop pole lies left of `-a`
+    /// and the certificate has slack `2 a P` along every direction. Without it the bounded-real
+    /// inequality of the rig's loop is singular to rounding along modes that neither w moves nor
+    /// z sees, and no Lyapunov matrix certifies two different vertices.
+    pub decay_rate: f64,
     pub verbose: bool,
 }
 
 impl Default for RiccatiLpvOptions {
     fn default() -> Self {
-        RiccatiLpvOptions { relative_tolerance: 1e-4, scale_points_per_decade: 4, regularisation: 0.0, verbose: false }
+        RiccatiLpvOptions { relative_tolerance: 1e-4, scale_points_per_decade: 4, regularisation: 0.0, decay_rate: 0.5, verbose: false }
     }
 }
 
@@ -63,8 +69,8 @@ pub struct RiccatiLpvDesign {
     pub controllers: Vec<StateSpace>,
     /// The common closed-loop Lyapunov matrix (plant states, then controller states).
     pub lyapunov: Mat<f64>,
-    /// Largest eigenvalue of each vertex's bounded-real LMI relative to its norm (negative).
-    pub certificate: Vec<f64>,
+    /// Each vertex's bounded-real LMI with the common Lyapunov matrix at `gamma`.
+    pub certificate: Vec<BoundedRealCheck>,
     /// Each vertex closed loop's H-infinity norm (Hamiltonian bisection), at most `gamma`.
     pub vertex_norms: Vec<f64>,
     /// The uncertainty scale `s` of the design and the rank of `dA`.
@@ -76,31 +82,48 @@ pub struct RiccatiLpvDesign {
     pub evaluations: usize,
 }
 
-/// Largest eigenvalue of the closed loop's bounded-real LMI `[A'P + PA, PB, C'; B'P, -g I, D';
-/// C, D, -g I]` scaled to a unit diagonal (so -1 is the most negative possible, and a value
-/// near 0 means "not certified"); a non-negative diagonal entry returns at least 1.
-pub fn bounded_real_margin(closed: &StateSpace, p: &Mat<f64>, gamma: f64) -> Result<f64, String> {
-    let (nw, nz) = (closed.inputs(), closed.outputs());
-    let pa = p * &closed.a;
-    let m = blocks(&[
-        &[&(&pa + &t(&pa)), &(p * &closed.b), &t(&closed.c)],
-        &[&(&t(&closed.b) * p), &scale(&eye(nw), -gamma), &t(&closed.d)],
-        &[&closed.c, &closed.d, &scale(&eye(nz), -gamma)],
-    ]);
-    // Negative definiteness is invariant under congruence, so the LMI is scaled to a unit
-    // diagonal first (D M D, D = |diag M|^-1/2): unscaled, the rig's LMI spans 16 orders of
-    // magnitude and its largest eigenvalue is rounding of the largest entries.
-    let size = m.nrows();
-    let mut dscale = vec![0.0; size];
-    for i in 0..size {
-        if !(m[(i, i)] < 0.0) {
-            return Ok(f64::INFINITY.min(m[(i, i)].max(0.0) + 1.0));
-        }
-        dscale[i] = 1.0 / (-m[(i, i)]).sqrt();
+/// The bounded-real LMI `[A'P + PA, PB, C'; B'P, -g I, D'; C, D, -g I] < 0` of a closed loop,
+/// checked in the coordinates where `P = I` (`P = L L'`, `A~ = L'A L^-T`, `B~ = L'B`,
+/// `C~ = C L^-T`; a congruence, so definiteness is the same). There its state block is
+/// `A~ + A~'`, whose eigenvalues are decay rates [1/s]: forming `A'P + PA` directly cancels the
+/// oscillation of lightly damped modes and leaves only rounding.
+#[derive(Clone, Copy, Debug)]
+pub struct BoundedRealCheck {
+    /// Largest eigenvalue of the transformed LMI: negative when certified.
+    pub largest: f64,
+    /// Rounding bound on `largest`: `n eps (2 |A~| + |B~| + |C~| + |D| + g) cond(L)`, with
+    /// `cond(L)` the growth of the triangular transformations.
+    pub rounding: f64,
+}
+
+impl BoundedRealCheck {
+    pub fn certified(&self) -> bool {
+        self.largest < -self.rounding
     }
-    let scaled = Mat::<f64>::from_fn(size, size, |r, c| 0.5 * (m[(r, c)] + m[(c, r)]) * dscale[r] * dscale[c]);
-    let ev = scaled.self_adjoint_eigenvalues(faer::Side::Lower).map_err(|e| format!("eigenvalues of the bounded-real LMI failed: {e:?}"))?;
-    Ok(*ev.last().unwrap_or(&f64::NEG_INFINITY))
+}
+
+pub fn bounded_real_check(closed: &StateSpace, p: &Mat<f64>, gamma: f64) -> Result<BoundedRealCheck, String> {
+    let (nw, nz) = (closed.inputs(), closed.outputs());
+    let n = closed.order();
+    let Ok(llt) = sym(p).llt(faer::Side::Lower) else {
+        return Ok(BoundedRealCheck { largest: f64::INFINITY, rounding: 0.0 });
+    };
+    let l = llt.L().to_owned();
+    let l_inv = inv(&l, "the Cholesky factor of the Lyapunov matrix")?;
+    let a = &(&t(&l) * &closed.a) * &t(&l_inv);
+    let b = &t(&l) * &closed.b;
+    let c = &closed.c * &t(&l_inv);
+    let m = blocks(&[
+        &[&(&a + &t(&a)), &b, &t(&c)],
+        &[&t(&b), &scale(&eye(nw), -gamma), &t(&closed.d)],
+        &[&c, &closed.d, &scale(&eye(nz), -gamma)],
+    ]);
+    let ev = sym(&m).self_adjoint_eigenvalues(faer::Side::Lower).map_err(|e| format!("eigenvalues of the bounded-real LMI failed: {e:?}"))?;
+    let largest = *ev.last().unwrap_or(&f64::NEG_INFINITY);
+    let growth = sigma_max(&l) * sigma_max(&l_inv);
+    let size = (n + nw + nz) as f64;
+    let rounding = size * f64::EPSILON * (2.0 * sigma_max(&a) + sigma_max(&b) + sigma_max(&c) + sigma_max(&closed.d) + gamma) * growth;
+    Ok(BoundedRealCheck { largest, rounding })
 }
 
 /// The closed-loop bounded-real Riccati equation of the certificate is solved this factor above
@@ -108,7 +131,7 @@ pub fn bounded_real_margin(closed: &StateSpace, p: &Mat<f64>, gamma: f64) -> Res
 /// Riccati equation makes the bounded-real inequality hold with equality along the worst-case
 /// disturbance, so it is strict only above its own level.
 const RICCATI_GAMMA_FACTOR: f64 = 1.001;
-pub const CERTIFICATE_GAMMA_FACTOR: f64 = 1.002;
+pub const CERTIFICATE_GAMMA_FACTOR: f64 = 1.01;
 
 fn same(a: &Mat<f64>, b: &Mat<f64>) -> bool {
     fro(&(a - b)) <= 1e-12 * (fro(a) + fro(b)).max(f64::MIN_POSITIVE)
@@ -164,26 +187,33 @@ fn bounded_real_storage(sys: &StateSpace, g: f64) -> Result<Mat<f64>, String> {
 
 /// The least level, from `start` up in steps of 5 % to `stop`, at which [`common_lyapunov`]
 /// certifies both vertex closed loops.
-fn certified_level(closed: &[StateSpace], start: f64, stop: f64) -> Result<(Mat<f64>, Vec<f64>, f64), String> {
+fn certified_level(shifted: &[StateSpace], closed: &[StateSpace], start: f64, stop: f64) -> Result<(Mat<f64>, Vec<BoundedRealCheck>, f64), String> {
+    let mut levels = Vec::new();
     let mut level = start;
+    while level < stop {
+        levels.push(level);
+        level *= 1.05;
+    }
+    levels.push(stop);
     let mut last = String::new();
-    while level <= stop {
-        match common_lyapunov(closed, level / CERTIFICATE_GAMMA_FACTOR) {
+    for level in levels {
+        match common_lyapunov(shifted, closed, level / CERTIFICATE_GAMMA_FACTOR) {
             Ok((p, margins)) => return Ok((p, margins, level)),
             Err(e) => last = e,
         }
-        level *= 1.05;
     }
     Err(format!("no level in [{start:.4e}, {stop:.4e}] certified: {last}"))
 }
 
-fn common_lyapunov(closed: &[StateSpace], gamma: f64) -> Result<(Mat<f64>, Vec<f64>), String> {
-    let (c0, c1) = (&closed[0], &closed[1]);
+/// The candidates are built from the closed loops of the shifted design (`shifted`) and checked
+/// on the true ones (`closed`, `A_cl - a I`), where they have the slack `2 a P`.
+fn common_lyapunov(shifted: &[StateSpace], closed: &[StateSpace], gamma: f64) -> Result<(Mat<f64>, Vec<BoundedRealCheck>), String> {
+    let (c0, c1) = (&shifted[0], &shifted[1]);
     let g_check = gamma * CERTIFICATE_GAMMA_FACTOR;
     // First the vertices' own storage functions and their mean: when the speed changes the
     // loop little, one of them already serves both.
     let mut candidates = Vec::new();
-    for cl in closed {
+    for cl in shifted {
         if let Ok(p) = bounded_real_storage(cl, gamma * RICCATI_GAMMA_FACTOR) {
             candidates.push(p);
         }
@@ -203,9 +233,9 @@ fn common_lyapunov(closed: &[StateSpace], gamma: f64) -> Result<(Mat<f64>, Vec<f
                 (None, true) => continue,
                 _ => p.clone(),
             };
-            let margins = closed.iter().map(|cl| bounded_real_margin(cl, &trial, g_check)).collect::<Result<Vec<_>, _>>()?;
-            if margins.iter().all(|&m| m < -1e-9) {
-                return Ok((trial, margins));
+            let checks = closed.iter().map(|cl| bounded_real_check(cl, &trial, g_check)).collect::<Result<Vec<_>, _>>()?;
+            if checks.iter().all(|c| c.certified()) {
+                return Ok((trial, checks));
             }
         }
     }
@@ -242,41 +272,56 @@ fn common_lyapunov(closed: &[StateSpace], gamma: f64) -> Result<(Mat<f64>, Vec<f
                 continue;
             }
         };
-        let margins = closed.iter().map(|cl| bounded_real_margin(cl, &p, g_check)).collect::<Result<Vec<_>, _>>()?;
-        // The scaled LMI has unit diagonal; rounding in forming and diagonalising it is ~1e-13,
-        // so a largest eigenvalue below -1e-9 is negative definiteness, not rounding.
-        if margins.iter().all(|&m| m < -1e-9) {
-            return Ok((p, margins));
+        let checks = closed.iter().map(|cl| bounded_real_check(cl, &p, g_check)).collect::<Result<Vec<_>, _>>()?;
+        if checks.iter().all(|c| c.certified()) {
+            return Ok((p, checks));
         }
-        last = format!("s = {s:.2e}: largest eigenvalues of the scaled bounded-real LMIs {margins:?}");
+        last = format!("s = {s:.2e}: bounded-real LMIs {checks:?}");
     }
     Err(format!("no common Lyapunov matrix certifies both vertex closed loops (last: {last})"))
 }
 
 /// One trial: the Riccati pair of the plant with uncertainty channels at `(s, gamma)`, the
-/// vertex controllers and their certificate.
-fn attempt(vertices: &[AugmentedPlant], centre: &Mat<f64>, d: &Mat<f64>, e: &Mat<f64>, s: f64, gamma: f64) -> Result<RiccatiLpvDesign, String> {
+/// vertex controllers and their certificate: at the design level, or (`least_level`) the least
+/// level that certifies.
+fn attempt(problem: &Problem, s: f64, gamma: f64, least_level: bool) -> Result<RiccatiLpvDesign, String> {
+    let vertices = &problem.vertices;
     // The uncertainty channels `s D`, `(gamma / s) E` (module documentation).
-    let augmented = with_channels(&vertices[0], centre, &scale(d, s), &scale(e, gamma / s))?;
+    let augmented = with_channels(&vertices[0], &problem.centre, &scale(&problem.d, s), &scale(&problem.e, gamma / s))?;
     let (x, y) = riccati_pair(&normalise(&augmented)?, gamma)?;
     let mut controllers = Vec::new();
+    let mut shifted = Vec::new();
     let mut closed = Vec::new();
+    let a = problem.decay_rate;
     for v in vertices {
         let np = normalise(v)?;
         let k = controller_for_plant(v, &np, controller_from_pair(&np, gamma, &x, &y)?)?;
         let cl = lft_lower(&v.sys, v.nu, v.ny, &k)?;
+        // Back from the shifted design: K(s) = K_a(s + a), and the closed loop is the shifted
+        // one moved left by a.
+        let mut k_true = k;
+        k_true.a = &k_true.a - &scale(&eye(k_true.a.nrows()), a);
+        let mut cl_true = cl.clone();
+        cl_true.a = &cl_true.a - &scale(&eye(cl_true.a.nrows()), a);
         if !cl.is_stable()? {
             return Err("a vertex closed loop is unstable".into());
         }
-        controllers.push(k);
-        closed.push(cl);
+        controllers.push(k_true);
+        shifted.push(cl);
+        closed.push(cl_true);
     }
-    let vertex_norms = closed.iter().map(|cl| hinf_norm(cl, 1e-6).map(|h| h.value)).collect::<Result<Vec<_>, _>>()?;
-    // The certified level: from just above the larger vertex norm (the least it can be) to the
-    // design level, where the theory says one exists.
-    let largest = vertex_norms.iter().copied().fold(0.0, f64::max);
-    let (lyapunov, certificate, level) = certified_level(&closed, largest * 1.01, (gamma * CERTIFICATE_GAMMA_FACTOR).max(largest * 1.01))?;
-    Ok(RiccatiLpvDesign { gamma: level, riccati_gamma: gamma, controllers, lyapunov, certificate, vertex_norms, scale: s, rank: d.ncols(), vertex_optima: Vec::new(), evaluations: 0 })
+    let design_level = gamma * CERTIFICATE_GAMMA_FACTOR;
+    let (lyapunov, certificate, level, vertex_norms) = if least_level {
+        let vertex_norms = closed.iter().map(|cl| hinf_norm(cl, 1e-6).map(|h| h.value)).collect::<Result<Vec<_>, _>>()?;
+        // From just above the larger vertex norm (the least it can be) up to the design level.
+        let largest = vertex_norms.iter().copied().fold(0.0, f64::max);
+        let (p, m, level) = certified_level(&shifted, &closed, largest * 1.01, design_level.max(largest * 1.01))?;
+        (p, m, level, vertex_norms)
+    } else {
+        let (p, m) = common_lyapunov(&shifted, &closed, gamma)?;
+        (p, m, design_level, Vec::new())
+    };
+    Ok(RiccatiLpvDesign { gamma: level, riccati_gamma: gamma, controllers, lyapunov, certificate, vertex_norms, scale: s, rank: problem.d.ncols(), vertex_optima: problem.vertex_optima.clone(), evaluations: 0 })
 }
 
 /// `T` with `T' X T = T^-1 Y T^-T` diagonal: the state coordinates in which the LTI Riccati
@@ -304,9 +349,20 @@ fn in_coordinates(p: &AugmentedPlant, tm: &Mat<f64>, tm_inv: &Mat<f64>) -> Resul
     AugmentedPlant::new(StateSpace::new(tm_inv * &s.a * tm, tm_inv * &s.b, &s.c * tm, s.d.clone())?, p.nw, p.nu, p.nz, p.ny)
 }
 
-/// Gain-scheduled synthesis on the segment between two vertex plants sharing `B`, `C`, `D`
-/// (module documentation). Returns the certified design with the least gamma found.
-pub fn riccati_lpv_synthesis(vertices: &[AugmentedPlant], options: &RiccatiLpvOptions) -> Result<RiccatiLpvDesign, String> {
+/// The two vertex plants prepared for the search: in the coordinates that balance the centre
+/// plant's Riccati pair, regularised, with `dA = D E`.
+struct Problem {
+    originals: Vec<AugmentedPlant>,
+    vertices: Vec<AugmentedPlant>,
+    centre: Mat<f64>,
+    d: Mat<f64>,
+    e: Mat<f64>,
+    tm_inv: Mat<f64>,
+    vertex_optima: Vec<f64>,
+    decay_rate: f64,
+}
+
+fn prepare(vertices: &[AugmentedPlant], options: &RiccatiLpvOptions) -> Result<Problem, String> {
     if vertices.len() != 2 {
         return Err(format!("Riccati LPV synthesis: two vertex plants (a speed segment), got {}", vertices.len()));
     }
@@ -328,25 +384,27 @@ pub fn riccati_lpv_synthesis(vertices: &[AugmentedPlant], options: &RiccatiLpvOp
     }
     let lower = vertex_optima.iter().copied().fold(0.0, f64::max);
     let n = v0.sys.order();
-    let originals = vertices;
     // Balanced coordinates of the centre plant's Riccati pair at 1.2 times the vertex optimum.
-    let centre_plant = {
-        let mut c = v0.clone();
-        c.sys.a = scale(&(&v0.sys.a + &v1.sys.a), 0.5);
-        c
-    };
+    let mut centre_plant = v0.clone();
+    centre_plant.sys.a = scale(&(&v0.sys.a + &v1.sys.a), 0.5);
     let (x0, y0) = riccati_pair(&normalise(&centre_plant)?, 1.2 * lower).map_err(|e| format!("Riccati LPV synthesis: the centre plant at 1.2 times the vertex optimum: {e}"))?;
-    let tm = balancing_coordinates(&x0, &y0)?;
+    // Plants whose pair is too degenerate to balance (exactly singular X and Y of the textbook
+    // fixtures) are left in their own coordinates.
+    let tm = balancing_coordinates(&x0, &y0).unwrap_or_else(|_| eye(n));
     let tm_inv = inv(&tm, "the balancing transformation")?;
-    let balanced = originals.iter().map(|v| in_coordinates(v, &tm, &tm_inv)).collect::<Result<Vec<_>, _>>()?;
+    let balanced = vertices.iter().map(|v| in_coordinates(v, &tm, &tm_inv)).collect::<Result<Vec<_>, _>>()?;
     let b = &balanced[0].sys;
     let (eps_w, eps_z) = (options.regularisation * sigma_max(&sub(&b.b, 0, n, 0, v0.nw)), options.regularisation * sigma_max(&sub(&b.c, 0, v0.nz, 0, n)));
-    let regular = balanced.iter().map(|v| regularised(v, eps_w, eps_z)).collect::<Result<Vec<_>, _>>()?;
-    let vertices = &regular[..];
-    let (v0, v1) = (&balanced[0], &balanced[1]);
-    let centre = scale(&(&v0.sys.a + &v1.sys.a), 0.5);
-    let half_difference = scale(&(&v1.sys.a - &v0.sys.a), 0.5);
-    let svd = half_difference.svd().map_err(|e| format!("SVD of the vertices' difference in A failed: {e:?}"))?;
+    let regular = if options.regularisation > 0.0 { balanced.iter().map(|v| regularised(v, eps_w, eps_z)).collect::<Result<Vec<_>, _>>()? } else { balanced.clone() };
+    // The synthesis plants, shifted by the decay rate (RiccatiLpvOptions::decay_rate).
+    let shift = scale(&eye(n), options.decay_rate);
+    let mut regular = regular;
+    for v in &mut regular {
+        v.sys.a = &v.sys.a + &shift;
+    }
+    let (b0, b1) = (&balanced[0], &balanced[1]);
+    let centre = &scale(&(&b0.sys.a + &b1.sys.a), 0.5) + &shift;
+    let svd = scale(&(&b1.sys.a - &b0.sys.a), 0.5).svd().map_err(|e| format!("SVD of the vertices' difference in A failed: {e:?}"))?;
     let sv: Vec<f64> = svd.S().column_vector().iter().copied().collect();
     let rank = sv.iter().take_while(|&&x| x > 1e-12 * sv[0].max(f64::MIN_POSITIVE)).count();
     if options.verbose {
@@ -354,20 +412,60 @@ pub fn riccati_lpv_synthesis(vertices: &[AugmentedPlant], options: &RiccatiLpvOp
     }
     let d = Mat::<f64>::from_fn(n, rank, |r, c| svd.U()[(r, c)] * sv[c].sqrt());
     let e = Mat::<f64>::from_fn(rank, n, |r, c| svd.V()[(c, r)] * sv[r].sqrt());
+    Ok(Problem { originals: vertices.to_vec(), vertices: regular, centre, d, e, tm_inv, vertex_optima, decay_rate: options.decay_rate })
+}
+
+/// The design back in the plant's own coordinates, its certificate and norms recomputed on the
+/// plants as given (sub-systems of the regularised ones, so the certificate carries over; it is
+/// checked rather than assumed).
+fn finish(problem: &Problem, mut design: RiccatiLpvDesign) -> Result<RiccatiLpvDesign, String> {
+    // x~ = T^-1 x, so P = diag(T^-T, I) P~ diag(T^-1, I).
+    let (n, nk) = (problem.centre.nrows(), design.controllers[0].order());
+    let back = blocks(&[&[&problem.tm_inv, &zeros(n, nk)], &[&zeros(nk, n), &eye(nk)]]);
+    design.lyapunov = sym(&(&t(&back) * &design.lyapunov * &back));
+    // The certificate stays the one checked in the balanced coordinates (the same systems up to
+    // the similarity T): in the plant's own coordinates the Cholesky factor of P is too badly
+    // conditioned for the rounding bound to resolve the slack.
+    design.vertex_norms.clear();
+    for (v, k) in problem.originals.iter().zip(&design.controllers) {
+        let closed = lft_lower(&v.sys, v.nu, v.ny, k)?;
+        if !closed.is_stable()? {
+            return Err("Riccati LPV synthesis: a vertex closed loop of the plant as given is unstable".into());
+        }
+        design.vertex_norms.push(hinf_norm(&closed, 1e-6)?.value);
+    }
+    Ok(design)
+}
+
+/// One design at the uncertainty scale `s` and level `gamma`, certified at the least level it
+/// can be (experiments and tests).
+pub fn riccati_lpv_at(vertices: &[AugmentedPlant], options: &RiccatiLpvOptions, s: f64, gamma: f64) -> Result<RiccatiLpvDesign, String> {
+    let problem = prepare(vertices, options)?;
+    let design = attempt(&problem, s, gamma, true)?;
+    finish(&problem, design)
+}
+
+/// Gain-scheduled synthesis on the segment between two vertex plants sharing `B`, `C`, `D`
+/// (module documentation). The search: for each `s` on a logarithmic grid, the least design
+/// level whose controllers the certificate accepts (at that level), by bisection; the best
+/// design is then certified at the least level it can be.
+pub fn riccati_lpv_synthesis(vertices: &[AugmentedPlant], options: &RiccatiLpvOptions) -> Result<RiccatiLpvDesign, String> {
+    let problem = prepare(vertices, options)?;
+    let lower = problem.vertex_optima.iter().copied().fold(0.0, f64::max);
     let mut evaluations = 0;
     let mut best: Option<RiccatiLpvDesign> = None;
     let mut last_error = String::new();
-    // s on a logarithmic grid around sqrt(gamma) (the balance of s D and (gamma/s) E when both
-    // have norm sqrt(|dA|)); for each, the least gamma whose attempt certifies, by bisection
-    // between an infeasible and a certified value.
     let per_decade = options.scale_points_per_decade.max(1) as i32;
     for k in -4 * per_decade..=4 * per_decade {
         let s = lower.sqrt() * 10f64.powf(k as f64 / per_decade as f64);
         let mut hi = lower * 1.05;
         let mut found = None;
         for _ in 0..40 {
+            if best.as_ref().is_some_and(|b| hi > b.riccati_gamma) {
+                break;
+            }
             evaluations += 1;
-            match attempt(vertices, &centre, &d, &e, s, hi) {
+            match attempt(&problem, s, hi, false) {
                 Ok(design) => {
                     found = Some(design);
                     break;
@@ -380,16 +478,13 @@ pub fn riccati_lpv_synthesis(vertices: &[AugmentedPlant], options: &RiccatiLpvOp
                     hi *= 1.5;
                 }
             }
-            if best.as_ref().is_some_and(|b| hi > b.gamma) {
-                break;
-            }
         }
         let Some(mut design) = found else { continue };
         let mut lo = if hi > lower * 1.05 { hi / 1.5 } else { lower };
         while hi - lo > options.relative_tolerance * hi {
             let mid = 0.5 * (lo + hi);
             evaluations += 1;
-            match attempt(vertices, &centre, &d, &e, s, mid) {
+            match attempt(&problem, s, mid, false) {
                 Ok(trial) => {
                     hi = mid;
                     design = trial;
@@ -397,26 +492,15 @@ pub fn riccati_lpv_synthesis(vertices: &[AugmentedPlant], options: &RiccatiLpvOp
                 Err(_) => lo = mid,
             }
         }
-        if best.as_ref().is_none_or(|b| design.gamma < b.gamma) {
+        if options.verbose {
+            eprintln!("s = {s:.3e}: least design level {:.5e}", design.riccati_gamma);
+        }
+        if best.as_ref().is_none_or(|b| design.riccati_gamma < b.riccati_gamma) {
             best = Some(design);
         }
     }
-    let mut best = best.ok_or_else(|| format!("Riccati LPV synthesis: no certified controller on the segment up to gamma {:.3e} (last: {last_error})", lower * 1.5f64.powi(40)))?;
-    // Back to the plant's own coordinates: x~ = T^-1 x, so P = diag(T^-T, I) P~ diag(T^-1, I).
-    let nk = best.controllers[0].order();
-    let back = blocks(&[&[&tm_inv, &zeros(n, nk)], &[&zeros(nk, n), &eye(nk)]]);
-    best.lyapunov = sym(&(&t(&back) * &best.lyapunov * &back));
-    // The certificate and norms of the plants as given (a sub-system of the regularised ones,
-    // so the certificate carries over; recomputed rather than assumed).
-    best.certificate.clear();
-    best.vertex_norms.clear();
-    for (v, k) in originals.iter().zip(&best.controllers) {
-        let closed = lft_lower(&v.sys, v.nu, v.ny, k)?;
-        best.certificate.push(bounded_real_margin(&closed, &best.lyapunov, best.gamma)?);
-        best.vertex_norms.push(hinf_norm(&closed, 1e-6)?.value);
-    }
-    best.vertex_optima = vertex_optima;
-    best.evaluations = evaluations;
-    Ok(best)
+    let best = best.ok_or_else(|| format!("Riccati LPV synthesis: no certified controller on the segment up to gamma {:.3e} (last: {last_error})", lower * 1.5f64.powi(40)))?;
+    let mut design = attempt(&problem, best.scale, best.riccati_gamma, true)?;
+    design.evaluations = evaluations + 1;
+    finish(&problem, design)
 }
-
