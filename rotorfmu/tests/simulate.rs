@@ -155,10 +155,11 @@ fn bad_archives_and_bad_assignments_are_refused_with_a_message() {
 fn an_fmu_refusing_a_step_stops_the_run_naming_instance_time_and_function() {
     let dir = scratch("fmu-fails");
     let out = dir.join("out.csv");
-    // 1 MN at nde throws the rotor out of the 1.2 mm air gap within a few steps: the bearing's model
-    // refuses a step with the rotor outside its gap (fmi2Discard, which a fixed-step master
-    // cannot honour).
-    let o = simulate(&[rig_pd_ssp().to_str().unwrap(), "--stop", "0.01", "--out", out.to_str().unwrap(), "--change", "0:rotor.nde.Fz=1e6"]);
+    // 1 MN at disk3 throws the rotor out of the non-driven-end bearing's 1.2 mm air gap within a
+    // few steps (not at nde: the auxiliary bearing there holds node 15 within 0.825 mm): the
+    // bearing's model refuses a step with the rotor outside its gap (fmi2Discard, which a
+    // fixed-step master cannot honour).
+    let o = simulate(&[rig_pd_ssp().to_str().unwrap(), "--stop", "0.01", "--out", out.to_str().unwrap(), "--change", "0:rotor.disk3.Fz=1e6"]);
     assert_clean_failure(&o, &["instance 'amb_nde'", "fmi2DoStep at t = ", "returned fmi2Discard"]);
     // The FMU's own reason came through the logger callback.
     let stderr = String::from_utf8_lossy(&o.stderr);
