@@ -8,8 +8,9 @@
 //! `$ROTORSIM_PYTHON` (default `python3`) imports control and slycot
 //! (`pip install -r requirements-test.txt`). Run: `cargo bench -p rotorsim --bench hinf`.
 
-use rotorsim::control::amb_design::{design_amb_hinf, AmbDesignOptions};
-use rotorsim::control::amb_plant::{AmbPlantSpec, HinfWeights};
+use rotorsim::control::amb_design::{design_amb_hinf, plant_with_modes, AmbDesignOptions};
+use rotorsim::control::amb_plant::{augmented_plant, balancing_scaling, scale_states, AmbPlantSpec, HinfWeights};
+use rotorsim::control::hinf_lpv::{riccati_lpv_synthesis, RiccatiLpvOptions};
 use rotorsim::control::random::random_lqr_problem;
 use rotorsim::rotor::{RotorConfig, RotorModel};
 use rotorsim::control::{hinf_synthesis, read_plant_json, solve_lqr_care, HinfOptions};
@@ -43,6 +44,19 @@ fn main() {
     let options = AmbDesignOptions { modes: 18, speed: 151.0, weights: HinfWeights::preset("hard").unwrap(), order: None };
     let (t, design) = best_of(5, || design_amb_hinf(&model, &AmbPlantSpec::thesis_rig(0.002), &options).unwrap());
     println!("rotorsim: rig hard design (augmented order {}): {t:.6} s, gamma {:.6}, {} gamma values", design.augmented_order, design.synthesis.gamma, design.synthesis.iterations);
+
+    // The rig's gain-scheduled design (docs/CONTROL.md, Riccati method): hard preset, 4 modes,
+    // vertices at 0 and 628 rad/s, in the state scaling `design lpv` uses; the ratio to the LTI
+    // design above is measured in the same run.
+    let spec = AmbPlantSpec::thesis_rig(0.0);
+    let weights = HinfWeights::preset("hard").unwrap();
+    let mut vertices: Vec<_> = [0.0, 628.0].iter().map(|&w| augmented_plant(&plant_with_modes(&model, &spec, 4, w).unwrap(), &weights).unwrap()).collect();
+    let scaling = balancing_scaling(&vertices[0].sys.a);
+    for v in &mut vertices {
+        v.sys = scale_states(&v.sys, &scaling);
+    }
+    let (t_lpv, lpv) = best_of(3, || riccati_lpv_synthesis(&vertices, &RiccatiLpvOptions::default()).unwrap());
+    println!("rotorsim: rig LPV design (Riccati method, 4 modes, [0, 628] rad/s): {t_lpv:.3} s, certified gamma {:.4}, {} Riccati pairs; {:.1} x the LTI design's time", lpv.gamma, lpv.evaluations, t_lpv / t);
 
     let python = std::env::var("ROTORSIM_PYTHON").unwrap_or_else(|_| "python3".into());
     let out = match Command::new(&python).arg(root.join("scripts/hinf_reference.py")).arg("--bench").output() {
