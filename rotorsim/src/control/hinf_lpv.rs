@@ -21,11 +21,13 @@
 //! interpolated plant, and the closed loop is affine in `theta`.
 //!
 //! Nothing above is taken on trust: the result counts only when one closed-loop Lyapunov matrix
-//! satisfies the bounded-real LMI of both vertex closed loops (checked by eigenvalues). The LMI
-//! being affine in the closed loop for a fixed Lyapunov matrix, that certifies every speed of the
-//! segment (3.49). The Lyapunov matrix is the storage function of the central controller's proof,
-//! `V = x'X x + e'(gamma^2 Y^-1 - X) e` with the estimation error `e = x - x_K`, divided by gamma
-//! for the LMI's normalisation.
+//! satisfies the bounded-real LMI of both vertex closed loops, checked by eigenvalues in the
+//! coordinates where it is the identity, against a rounding bound ([`bounded_real_check`]). The
+//! LMI being affine in the closed loop for a fixed Lyapunov matrix, that certifies every speed of
+//! the segment (3.49). The candidates are the vertex closed loops' own storage functions (the
+//! stabilising solutions of their bounded-real Riccati equations), their mean, and the same for
+//! the centre closed loop with Petersen's channels. The design runs on plants shifted by a decay
+//! rate (`RiccatiLpvOptions::decay_rate`), which gives the certificate strict slack.
 
 use super::dense::*;
 use super::hinf::{check_assumptions, controller_for_plant, controller_from_pair, normalise, riccati_pair, AugmentedPlant};
@@ -39,9 +41,9 @@ pub struct RiccatiLpvOptions {
     pub relative_tolerance: f64,
     /// Points per decade of the search over the uncertainty scale `s`.
     pub scale_points_per_decade: usize,
-    /// Size of the extra disturbance `eps I` on every state and performance output `eps x`,
-    /// relative to `||B1||` and `||C1||`, that make `X` and `Y` positive definite (weight states
-    /// driven by the plant only leave `Y` singular, and the Lyapunov matrix needs `Y^-1`).
+    /// Size of an extra disturbance `eps I` on every state and performance output `eps x`,
+    /// relative to `||B1||` and `||C1||` (default 0: off). It makes `X` and `Y` positive
+    /// definite; the certificate does not need that, and on the rig it only raised gamma.
     pub regularisation: f64,
     /// Decay rate `a` [1/s] the design guarantees: the synthesis runs on the plants shifted by
     /// `a I` and the controllers are shifted back, so every closed-loop pole lies left of `-a`
@@ -170,7 +172,7 @@ fn regularised(p: &AugmentedPlant, eps_w: f64, eps_z: f64) -> Result<AugmentedPl
 /// checked, at `CERTIFICATE_GAMMA_FACTOR` above the Riccati level, where the inequality is strict.
 /// The stabilising solution of the bounded-real Riccati equation of `sys` at level `g`
 /// (`A'P + PA + (PB + C'D) R^-1 (B'P + D'C) + C'C = 0`, `R = g^2 I - D'D`), divided by `g`
-/// (the normalisation of [`bounded_real_margin`]).
+/// (the normalisation of [`bounded_real_check`]).
 fn bounded_real_storage(sys: &StateSpace, g: f64) -> Result<Mat<f64>, String> {
     let (b, c, dm) = (&sys.b, &sys.c, &sys.d);
     let mut r = scale(&(&t(dm) * dm), -1.0);
