@@ -5,12 +5,10 @@
 use rotorsim::amb::AmbParameters;
 use rotorsim::control::amb_plant::{amb_plant, augmented_plant, axis_rotation, AmbPlantSpec, HinfWeights, PlantActuator, PlantSensor, Weight};
 use rotorsim::rotor::reduced::{ReducedRotor, Reduction};
-use rotorsim::rotor::{c64, RotorConfig, RotorModel};
+use rotorsim::rotor::{c64, RotorModel};
 
-fn rig() -> RotorModel {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig.toml")).unwrap();
-    RotorModel::assemble(&RotorConfig::from_toml(&text).unwrap()).unwrap()
-}
+mod common;
+use common::rig;
 
 fn rig_spec(low_pass: bool) -> AmbPlantSpec {
     let amb = AmbParameters::thesis();

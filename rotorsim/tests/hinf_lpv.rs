@@ -9,15 +9,13 @@ use rotorsim::control::amb_plant::{augmented_plant, balancing_scaling, scale_sta
 use rotorsim::control::dense::{fro, scale};
 use rotorsim::control::hinf_lpv::{riccati_lpv_synthesis, RiccatiLpvOptions};
 use rotorsim::control::{hinf_norm, lft_lower, AugmentedPlant, StateSpace};
-use rotorsim::rotor::{RotorConfig, RotorModel};
+use rotorsim::rotor::RotorModel;
+
+mod common;
+use common::rig;
 
 const OMEGA_MAX: f64 = 628.0;
 const MODES: usize = 4;
-
-fn rig() -> RotorModel {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig.toml")).unwrap();
-    RotorModel::assemble(&RotorConfig::from_toml(&text).unwrap()).unwrap()
-}
 
 /// The augmented plant at `speed`, in the state scaling of the plant at rest (as `design lpv`).
 fn plant_at(model: &RotorModel, speed: f64, scaling: &[f64]) -> AugmentedPlant {

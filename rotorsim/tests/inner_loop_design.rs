@@ -7,21 +7,10 @@
 
 use rotorsim::control::amb_design::{check_loop, design_amb_hinf, design_amb_hinf_inner_loop, plant_with_modes, AmbDesignOptions, InnerFeedthrough};
 use rotorsim::control::amb_plant::{augmented_plant, balance_states, AmbPlantSpec, HinfWeights};
-use rotorsim::control::{hinf_norm, lft_lower, StateSpace};
-use rotorsim::rotor::{RotorConfig, RotorModel};
+use rotorsim::control::{hinf_norm, lft_lower};
 
-fn rig() -> RotorModel {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig.toml")).unwrap();
-    RotorModel::assemble(&RotorConfig::from_toml(&text).unwrap()).unwrap()
-}
-
-fn pd() -> StateSpace {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig-pd-controller.toml")).unwrap();
-    let table: toml::Table = toml::from_str(&text).unwrap();
-    let config: rotorsim::controller::ControllerConfig = table["model"].clone().try_into().unwrap();
-    let law = rotorsim::controller::Controller::continuous_law(&config).unwrap();
-    StateSpace::new(law.a, law.b, law.c, law.d).unwrap()
-}
+mod common;
+use common::{rig, pd};
 
 fn compare(modes: usize, speed: f64, damping: f64) {
     let model = rig();

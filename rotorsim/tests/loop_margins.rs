@@ -8,20 +8,10 @@ use faer::Mat;
 use rotorsim::control::amb_design::{check_loop, disk_margin_gain_phase, loop_curves, loop_margins, plant_with_modes};
 use rotorsim::control::amb_plant::AmbPlantSpec;
 use rotorsim::control::StateSpace;
-use rotorsim::rotor::{c64, RotorConfig, RotorModel};
+use rotorsim::rotor::c64;
 
-fn rig() -> RotorModel {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig.toml")).unwrap();
-    RotorModel::assemble(&RotorConfig::from_toml(&text).unwrap()).unwrap()
-}
-
-fn pd() -> StateSpace {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig-pd-controller.toml")).unwrap();
-    let table: toml::Table = toml::from_str(&text).unwrap();
-    let config: rotorsim::controller::ControllerConfig = table["model"].clone().try_into().unwrap();
-    let law = rotorsim::controller::Controller::continuous_law(&config).unwrap();
-    StateSpace::new(law.a, law.b, law.c, law.d).unwrap()
-}
+mod common;
+use common::{rig, pd};
 
 fn block(m: &Mat<c64>, r0: usize, nr: usize, c0: usize, nc: usize) -> Mat<c64> {
     m.as_ref().submatrix(r0, c0, nr, nc).to_owned()

@@ -12,12 +12,10 @@ use rotorsim::control::amb_design::{loop_margins, loop_transfers, plant_with_mod
 use rotorsim::control::amb_plant::{balancing_scaling, closed_loop, AmbPlant, AmbPlantSpec};
 use rotorsim::control::random::Lcg;
 use rotorsim::control::StateSpace;
-use rotorsim::rotor::{c64, RotorConfig, RotorModel};
+use rotorsim::rotor::c64;
 
-fn rig() -> RotorModel {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig.toml")).unwrap();
-    RotorModel::assemble(&RotorConfig::from_toml(&text).unwrap()).unwrap()
-}
+mod common;
+use common::rig;
 
 fn controller(file: &str) -> StateSpace {
     let text = std::fs::read_to_string(format!("{}/../configs/{file}", env!("CARGO_MANIFEST_DIR"))).unwrap();
