@@ -171,7 +171,7 @@ fn multiloop_json(m: &MultiloopDiskMargin) -> serde_json::Value {
     })
 }
 
-fn margins_json(m: &LoopMargins) -> serde_json::Value {
+pub(crate) fn margins_json(m: &LoopMargins) -> serde_json::Value {
     serde_json::json!({
         "peak_sigma_Jd": peak_json(m.peak_jd),
         "peak_sigma_So": peak_json(m.peak_so),

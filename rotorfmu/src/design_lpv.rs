@@ -3,34 +3,45 @@
 //! polytope of augmented plants or for the rig on [0, Omega_max].
 
 use crate::design::{controller_law, system as json_system, toml_matrix};
-use rotorsim::control::amb_design::{check_loop, plant_with_modes, sampled_spectral_radius};
+use rotorsim::control::amb_design::{check_loop_with, loop_abscissa, plant_with_modes, sampled_spectral_radius};
 use rotorsim::control::amb_plant::{augmented_plant, balancing_scaling, scale_states, AmbPlantSpec, HinfWeights};
-use rotorsim::control::hinf_lpv::{riccati_lpv_synthesis, RiccatiLpvDesign, RiccatiLpvOptions};
+use rotorsim::control::hinf_lpv::{central_scheduled_synthesis, riccati_lpv_synthesis, CentralScheduledOptions, RiccatiLpvDesign, RiccatiLpvOptions};
 use rotorsim::control::{hinf_norm, lft_lower, read_plant_json, AugmentedPlant, StateSpace};
 use rotorsim::rotor::{RotorConfig, RotorModel};
 use rotorsim_lmi::lpv::{bounded_real_lmi, interpolate, lpv_synthesis, segment_weights, LmiOptions, LpvDesign};
 use std::path::{Path, PathBuf};
 
 pub const USAGE: &str = "\
-  rotorfmu design lpv <vertex0.json> <vertex1.json> ... [--method lmi|riccati] [--decay-rate A] [-o <report.json>]
+  rotorfmu design lpv <vertex0.json> <vertex1.json> ... [--method lmi|riccati|central] [--decay-rate A]
+                      [--gamma-factor F] [-o <report.json>]
       Polytopic H-infinity synthesis (docs/CONTROL.md): vertex plants in the `design hinf` JSON
       format sharing B2, C2, D12, D21 (D22 = 0). `lmi` (default): the LMIs on Clarabel's PSD
       cone, any number of vertices. `riccati`: two vertices differing in A only, one Riccati
       pair with a bound on the speed dependence, closed-loop poles left of -A (default 0.5 1/s).
-      Reports gamma, the vertex controllers and, for two vertices, the scheduled loop at 21
-      points of the segment (stability, norm, and for `lmi` the common Lyapunov certificate).
+      `central`: two vertices differing in A only, the central controller of the centre plant's
+      Riccati pair at F times its optimum (default 1.05) with each vertex's A inside, designed
+      for decay rate A (default 2 1/s); certified only if a common Lyapunov matrix is found,
+      otherwise for frozen speeds as checked. Reports gamma, the vertex controllers and, for two
+      vertices, the scheduled loop at 21 points of the segment (stability, norm, and for `lmi`
+      the common Lyapunov certificate).
   rotorfmu design lpv --rotor <rotor.toml> --preset hard|soft [--omega-max W] [--modes N]
-                      [--method riccati|lmi] [--decay-rate A] [--check-modes M]
+                      [--method central|riccati|lmi] [--decay-rate A] [--gamma-factor F]
+                      [--damping Z] [--check-damping Z] [--check-modes M] [--grid-points G]
                       [--sample-rate HZ] [--pd-controller <pd.toml>] [--report <r.json>] [-o <controller.toml>]
-      The rig's LPV controller on [0, W] (default 628 rad/s, 4 modes, method riccati): vertex
+      The rig's LPV controller on [0, W] (default 628 rad/s, 18 modes, method central): vertex
       plants at 0 and W (only A depends on the speed), written as a controller description with
       [model.lpv] scheduled on the Omega input, and a report with the loop at 21 speeds on the
-      design model and on M modes (default 40). The LMI method fails on the rig (docs/CONTROL.md).
+      design model and on M modes (default 40), and the spectral abscissa on M modes at G speeds
+      (default 315, every 2 rad/s on [0, 628]). Z: modal damping ratio of the design and check
+      models (default 0). `riccati` is certified on 4 or 10 modes but spills over onto the
+      unmodelled bending modes; the LMI method fails on the rig (docs/CONTROL.md).
 ";
 
-/// What both methods deliver: vertex controllers with a certified level.
+/// What every method delivers: vertex controllers with a level, certified by a common Lyapunov
+/// matrix or (the `central` method without one) the larger frozen-speed vertex norm.
 struct Scheduled {
     gamma: f64,
+    certified: bool,
     controllers: Vec<StateSpace>,
     report: serde_json::Value,
 }
@@ -57,7 +68,7 @@ fn lmi_scheduled(vertices: &[AugmentedPlant]) -> Result<(Scheduled, LpvDesign), 
     let design = lpv_synthesis(vertices, &LmiOptions::default())?;
     let mut report = design_json(&design);
     report["method"] = serde_json::json!("lmi");
-    Ok((Scheduled { gamma: design.gamma_controllers, controllers: design.controllers.clone(), report }, design))
+    Ok((Scheduled { gamma: design.gamma_controllers, certified: true, controllers: design.controllers.clone(), report }, design))
 }
 
 fn riccati_scheduled(vertices: &[AugmentedPlant], options: &std::collections::HashMap<&str, String>) -> Result<Scheduled, String> {
@@ -69,14 +80,61 @@ fn riccati_scheduled(vertices: &[AugmentedPlant], options: &std::collections::Ha
     let started = std::time::Instant::now();
     let design = riccati_lpv_synthesis(vertices, &ropts)?;
     let report = riccati_json(&design, &ropts, started.elapsed().as_secs_f64());
-    Ok(Scheduled { gamma: design.gamma, controllers: design.controllers, report })
+    Ok(Scheduled { gamma: design.gamma, certified: true, controllers: design.controllers, report })
+}
+
+fn nonnegative(options: &std::collections::HashMap<&str, String>, name: &str, default: f64) -> Result<f64, String> {
+    match options.get(name) {
+        Some(v) => v.parse::<f64>().ok().filter(|x| x.is_finite() && *x >= 0.0).ok_or_else(|| format!("design lpv: {name} must be a number >= 0, got '{v}'")),
+        None => Ok(default),
+    }
+}
+
+fn central_scheduled(vertices: &[AugmentedPlant], options: &std::collections::HashMap<&str, String>) -> Result<Scheduled, String> {
+    let defaults = CentralScheduledOptions::default();
+    let decay_rate = nonnegative(options, "--decay-rate", defaults.decay_rate)?;
+    let gamma_factor = match options.get("--gamma-factor") {
+        Some(v) => v.parse::<f64>().ok().filter(|x| x.is_finite() && *x > 1.0).ok_or_else(|| format!("design lpv: --gamma-factor must be a number > 1, got '{v}'"))?,
+        None => defaults.gamma_factor,
+    };
+    let copts = CentralScheduledOptions { gamma_factor, decay_rate };
+    let started = std::time::Instant::now();
+    let design = central_scheduled_synthesis(vertices, &copts)?;
+    let seconds = started.elapsed().as_secs_f64();
+    let frozen = design.vertex_norms.iter().copied().fold(0.0, f64::max);
+    let (gamma, certified, certificate) = match &design.certificate {
+        Ok((level, _)) => (*level, true, serde_json::json!({"certified": true, "level": level})),
+        Err(why) => (frozen, false, serde_json::json!({"certified": false, "why": why})),
+    };
+    let report = serde_json::json!({
+        "method": "central",
+        "gamma": gamma,
+        "gamma_certified": if certified { serde_json::json!(gamma) } else { serde_json::Value::Null },
+        "centre_lti_optimum": design.centre_optimum,
+        "riccati_gamma": design.riccati_gamma,
+        "gamma_factor": gamma_factor,
+        "vertex_norms": design.vertex_norms,
+        "decay_rate_per_s": decay_rate,
+        "certificate": certificate,
+        "seconds": seconds,
+        "controller_order": design.controllers[0].order(),
+    });
+    Ok(Scheduled { gamma, certified, controllers: design.controllers, report })
+}
+
+fn scheduled(method: &str, vertices: &[AugmentedPlant], options: &std::collections::HashMap<&str, String>) -> Result<(Scheduled, Option<LpvDesign>), String> {
+    match method {
+        "lmi" => lmi_scheduled(vertices).map(|(s, d)| (s, Some(d))),
+        "riccati" => Ok((riccati_scheduled(vertices, options)?, None)),
+        _ => Ok((central_scheduled(vertices, options)?, None)),
+    }
 }
 
 /// `--method`: `lmi` or `riccati`, or the default.
 fn method<'a>(options: &'a std::collections::HashMap<&str, String>, default: &'a str) -> Result<&'a str, String> {
     match options.get("--method").map(String::as_str).unwrap_or(default) {
-        m @ ("lmi" | "riccati") => Ok(m),
-        other => Err(format!("design lpv: --method {other}: lmi or riccati")),
+        m @ ("lmi" | "riccati" | "central") => Ok(m),
+        other => Err(format!("design lpv: --method {other}: lmi, riccati or central")),
     }
 }
 
@@ -135,7 +193,7 @@ pub fn main(args: &[String]) -> Result<(), String> {
     let mut words = args.iter();
     while let Some(word) = words.next() {
         match word.as_str() {
-            "-o" | "--output" | "--rotor" | "--preset" | "--omega-max" | "--modes" | "--sample-rate" | "--pd-controller" | "--report" | "--method" | "--decay-rate" | "--check-modes" => {
+            "-o" | "--output" | "--rotor" | "--preset" | "--omega-max" | "--modes" | "--sample-rate" | "--pd-controller" | "--report" | "--method" | "--decay-rate" | "--check-modes" | "--gamma-factor" | "--damping" | "--check-damping" | "--grid-points" => {
                 let value = words.next().ok_or_else(|| format!("design lpv: {word} needs a value\n{USAGE}"))?;
                 options.insert(word.as_str(), value.clone());
             }
@@ -161,19 +219,14 @@ fn generic(files: &[PathBuf], options: &std::collections::HashMap<&str, String>,
         })
         .collect::<Result<Vec<_>, _>>()?;
     let method = method(options, "lmi")?;
-    let (scheduled, lmi) = if method == "lmi" {
-        let (s, d) = lmi_scheduled(&vertices).map_err(|e| format!("design lpv: {e}"))?;
-        (s, Some(d))
-    } else {
-        (riccati_scheduled(&vertices, options).map_err(|e| format!("design lpv: {e}"))?, None)
-    };
+    let (scheduled, lmi) = scheduled(method, &vertices, options).map_err(|e| format!("design lpv: {e}"))?;
     let mut report = scheduled.report.clone();
     report["vertices"] = serde_json::json!(files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>());
     report["controllers"] = serde_json::json!(scheduled.controllers.iter().map(json_system).collect::<Vec<_>>());
     if vertices.len() == 2 {
         report["segment"] = serde_json::json!(segment_checks(&vertices, &scheduled.controllers, lmi.as_ref(), 21)?);
     }
-    eprintln!("{method}: certified gamma {:.6}", scheduled.gamma);
+    eprintln!("{method}: {} gamma {:.6}", if scheduled.certified { "certified" } else { "frozen-speed (not certified)" }, scheduled.gamma);
     write_text(output, &(serde_json::to_string_pretty(&report).expect("plain numbers") + "\n"))
 }
 
@@ -187,18 +240,19 @@ fn rig(rotor: &Path, options: &std::collections::HashMap<&str, String>, output: 
     };
     let preset = options.get("--preset").ok_or_else(|| format!("design lpv --rotor: --preset hard|soft is required\n{USAGE}"))?;
     let weights = HinfWeights::preset(preset).map_err(|e| format!("design lpv: --preset: {e}"))?;
-    let method = method(options, "riccati")?;
+    let method = method(options, "central")?;
     let omega_max = number("--omega-max", 628.0)?;
     let sample_rate = number("--sample-rate", 8192.0)?;
     let modes = match options.get("--modes") {
         Some(v) => v.parse::<usize>().ok().filter(|&m| m > 0).ok_or_else(|| format!("design lpv: --modes must be a positive integer, got '{v}'"))?,
-        None => 4,
+        None => 18,
     };
     let pd_path = PathBuf::from(options.get("--pd-controller").cloned().unwrap_or_else(|| "configs/rig-pd-controller.toml".into()));
     let (pd_config, _) = controller_law(&pd_path)?;
     let text = std::fs::read_to_string(rotor).map_err(|e| at(e.to_string()))?;
     let model = RotorModel::assemble(&RotorConfig::from_toml(&text).map_err(at)?).map_err(at)?;
-    let spec = AmbPlantSpec::thesis_rig(0.0);
+    let spec = AmbPlantSpec::thesis_rig(nonnegative(options, "--damping", 0.0)?);
+    let check_spec = AmbPlantSpec::thesis_rig(nonnegative(options, "--check-damping", 0.0)?);
     // Vertices at 0 and omega_max: the reduced plant at rest with the gyroscopic term fed back
     // (Fig. 3.19), so only A depends on the speed; one state scaling for both.
     let mut vertices = [0.0, omega_max]
@@ -216,13 +270,13 @@ fn rig(rotor: &Path, options: &std::collections::HashMap<&str, String>, output: 
     let started = std::time::Instant::now();
     let failed = |e: String| {
         format!(
-            "design lpv: no certified LPV controller ({method}) for {} on [0, {omega_max}] rad/s ({modes} modes, preset {preset}, augmented order {}) after {:.0} s: {e}",
+            "design lpv: no LPV controller ({method}) for {} on [0, {omega_max}] rad/s ({modes} modes, preset {preset}, augmented order {}) after {:.0} s: {e}",
             rotor.display(),
             vertices[0].sys.order(),
             started.elapsed().as_secs_f64()
         )
     };
-    let design = if method == "lmi" { lmi_scheduled(&vertices).map_err(failed)?.0 } else { riccati_scheduled(&vertices, options).map_err(failed)? };
+    let design = scheduled(method, &vertices, options).map_err(failed)?.0;
     // The scheduled loop on a speed grid: the augmented closed loop's norm (independent of the
     // certificate), and the bearing loop on the design model and on `check_modes` modes
     // (spillover), continuous and sampled at the controller FMU's rate.
@@ -234,9 +288,11 @@ fn rig(rotor: &Path, options: &std::collections::HashMap<&str, String>, output: 
         plant.sys = scale_states(&plant.sys, &scaling);
         let closed = lft_lower(&plant.sys, plant.nu, plant.ny, &controller)?;
         let norm = if closed.is_stable()? { Some(hinf_norm(&closed, 1e-6)?.value) } else { None };
-        let c = check_loop(&model, &spec, modes, speed, &controller).map_err(at)?;
-        let full = check_loop(&model, &spec, check_modes, speed, &controller).map_err(at)?;
-        let sampled = sampled_spectral_radius(&model, &spec, check_modes, speed, &controller, sample_rate).map_err(at)?;
+        let c = check_loop_with(&model, &spec, modes, speed, &controller, false).map_err(at)?;
+        // Margins at the vertices and the centre only (thesis Fig. 3.22-3.23 compares them with
+        // the LTI designs'); mu at every speed would take minutes.
+        let full = check_loop_with(&model, &check_spec, check_modes, speed, &controller, k % 10 == 0).map_err(at)?;
+        let sampled = sampled_spectral_radius(&model, &check_spec, check_modes, speed, &controller, sample_rate).map_err(at)?;
         let finite = |x: f64| if x.is_finite() { serde_json::json!(x) } else { serde_json::Value::Null };
         checks.push(serde_json::json!({
             "speed_rad_s": speed,
@@ -246,10 +302,29 @@ fn rig(rotor: &Path, options: &std::collections::HashMap<&str, String>, output: 
             "check_modes_max_real_part": full.max_real_part,
             "check_modes_peak_sigma_H_m_per_N": finite(full.peak_h),
             "sampled_spectral_radius": sampled,
+            "check_modes_margins": full.margins.as_ref().map(crate::design::margins_json),
         }));
     }
+    // Frozen-speed stability on a fine grid of the check model: the `central` method has no
+    // certificate for the speeds between the 21 above.
+    let grid_points = match options.get("--grid-points") {
+        Some(v) => v.parse::<usize>().ok().filter(|&g| g >= 2).ok_or_else(|| format!("design lpv: --grid-points must be an integer >= 2, got '{v}'"))?,
+        None => 315,
+    };
+    let mut worst = (f64::NEG_INFINITY, 0.0);
+    for k in 0..grid_points {
+        let speed = omega_max * k as f64 / (grid_points - 1) as f64;
+        let controller = interpolate(&design.controllers, &segment_weights(speed, 0.0, omega_max));
+        let abscissa = loop_abscissa(&model, &check_spec, check_modes, speed, &controller).map_err(at)?;
+        if abscissa > worst.0 {
+            worst = (abscissa, speed);
+        }
+    }
     let mut report = design.report.clone();
+    report["check_grid"] = serde_json::json!({"points": grid_points, "worst_max_real_part": worst.0, "at_speed_rad_s": worst.1});
     report["check_modes"] = serde_json::json!(check_modes);
+    report["design_modal_damping_ratio"] = serde_json::json!(spec.modal_damping_ratio);
+    report["check_modal_damping_ratio"] = serde_json::json!(check_spec.modal_damping_ratio);
     report["rotor"] = serde_json::json!(rotor.display().to_string());
     report["preset"] = serde_json::json!(preset);
     report["omega_max_rad_s"] = serde_json::json!(omega_max);
@@ -258,9 +333,11 @@ fn rig(rotor: &Path, options: &std::collections::HashMap<&str, String>, output: 
     if let Some(path) = options.get("--report") {
         std::fs::write(path, serde_json::to_string_pretty(&report).expect("plain numbers") + "\n").map_err(|e| format!("{path}: {e}"))?;
     }
+    let level = if design.certified { "certified gamma" } else { "frozen-speed gamma (vertex norms; no common Lyapunov matrix found)" };
     let mut out = format!(
-        "# LPV H-infinity controller of the thesis rig (SPEC 8), preset \"{preset}\", on [0, {omega_max}] rad/s, {modes} modes;\n# certified gamma {:.6} ({method} method). Generated by rotorfmu design lpv.\nfmu = \"controller\"\nmodel_name = \"Thesis rig LPV H-infinity ({preset}), gamma {:.4}, {} states, {} Hz\"\n\n[model]\nsample_rate = {sample_rate:?}\n\n",
+        "# LPV H-infinity controller of the thesis rig (SPEC 8), preset \"{preset}\", on [0, {omega_max}] rad/s, {modes} modes;\n# {level} {:.6} ({method} method); check model {check_modes} modes, worst max Re {:.3} 1/s over {grid_points} speeds.\n# Generated by rotorfmu design lpv.\nfmu = \"controller\"\nmodel_name = \"Thesis rig LPV H-infinity ({preset}), gamma {:.4}, {} states, {} Hz\"\n\n[model]\nsample_rate = {sample_rate:?}\n\n",
         design.gamma,
+        worst.0,
         design.gamma,
         design.controllers[0].order(),
         sample_rate

@@ -250,6 +250,12 @@ impl LoopCheck {
 
 /// Closes `i = K y` around the plant of `spec` on `modes` modes at `speed`.
 pub fn check_loop(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: f64, controller: &StateSpace) -> Result<LoopCheck, String> {
+    check_loop_with(model, spec, modes, speed, controller, true)
+}
+
+/// [`check_loop`], with the margins (the structured singular values cost most of it) only when
+/// `with_margins`.
+pub fn check_loop_with(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: f64, controller: &StateSpace, with_margins: bool) -> Result<LoopCheck, String> {
     let rotor = ReducedRotor::new(model, Reduction::Modes(modes))?;
     let plant = amb_plant(&rotor, model, spec, speed)?;
     // Balanced before the eigenvalues: unscaled, rounding moved lightly damped poles by ~0.5 1/s.
@@ -263,7 +269,8 @@ pub fn check_loop(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: 
     let (peak_h, peak_h_frequency, margins) = if worst.0 < 0.0 {
         // Hamiltonian bisection, not a grid: a grid misses the peaks of lightly damped poles.
         let norm = hinf_norm(&disturbance_to_sensors(&cl, plant.sensors), 1e-4)?;
-        (norm.value, norm.peak_frequency, Some(loop_margins(&plant, controller)?))
+        let margins = if with_margins { Some(loop_margins(&plant, controller)?) } else { None };
+        (norm.value, norm.peak_frequency, margins)
     } else {
         (f64::NAN, f64::NAN, None)
     };

@@ -506,3 +506,110 @@ pub fn riccati_lpv_synthesis(vertices: &[AugmentedPlant], options: &RiccatiLpvOp
     design.evaluations = evaluations + 1;
     finish(&problem, design)
 }
+
+/// Options of [`central_scheduled_synthesis`].
+#[derive(Clone, Copy, Debug)]
+pub struct CentralScheduledOptions {
+    /// The Riccati pair is built at this factor above the centre plant's optimum: the optimum's
+    /// pair is singular (`rho(XY) -> gamma^2`) and its controller has fast poles.
+    pub gamma_factor: f64,
+    /// Decay rate `a` [1/s]: the design runs on the plants shifted by `a I`, so the centre loop's
+    /// poles lie left of `-a` (and, as measured, every speed's on the rig).
+    pub decay_rate: f64,
+}
+
+impl Default for CentralScheduledOptions {
+    fn default() -> Self {
+        CentralScheduledOptions { gamma_factor: 1.05, decay_rate: 2.0 }
+    }
+}
+
+/// A gain-scheduled controller whose vertex controllers are the central controller of the centre
+/// plant's Riccati pair with each vertex's `A` inside.
+#[derive(Clone, Debug)]
+pub struct CentralScheduledDesign {
+    /// The centre plant's LTI optimum (of the plant shifted by the decay rate).
+    pub centre_optimum: f64,
+    /// The level the Riccati pair and the controllers were built at.
+    pub riccati_gamma: f64,
+    pub controllers: Vec<StateSpace>,
+    /// Each vertex closed loop's H-infinity norm at its frozen speed (Hamiltonian bisection).
+    pub vertex_norms: Vec<f64>,
+    /// The common closed-loop Lyapunov matrix and the level it certifies, when the candidates of
+    /// the certified method (vertex storages, their mean, Petersen's bound on the closed loop)
+    /// find one; otherwise why not. Without it the design holds for frozen speeds only.
+    pub certificate: Result<(f64, Mat<f64>), String>,
+}
+
+/// Gain scheduling without a common Lyapunov function (docs/CONTROL.md, "The central controller
+/// scheduled on the speed"): the Riccati pair `X, Y` of ZDG Theorem 17.1 for the centre plant of
+/// the segment, and the central controller built from that one pair with each vertex's `A`. Its
+/// `A_K = A + B1 B1'X / gamma^2 + B2 F + Z L C2` contains the plant's own `A(Omega)` while the
+/// gains `F`, `L`, `Z` stay those of the centre, so the controller's model of the rotor follows
+/// the speed exactly (the gyroscopic splitting of the bending modes that makes an LTI design
+/// fail away from its speed), and, `A_K` being affine in `A`, the convex combination (3.41) of
+/// the two vertex controllers is the same family at every speed. Nothing guarantees frozen-speed
+/// stability away from the centre: the caller checks it on a speed grid. The vertex closed loops
+/// are checked stable here, and a common Lyapunov matrix is searched (one level, 1.1 times the
+/// larger vertex norm) but not required.
+pub fn central_scheduled_synthesis(vertices: &[AugmentedPlant], options: &CentralScheduledOptions) -> Result<CentralScheduledDesign, String> {
+    if vertices.len() != 2 {
+        return Err(format!("scheduled central controller: two vertex plants (a speed segment), got {}", vertices.len()));
+    }
+    let (v0, v1) = (&vertices[0], &vertices[1]);
+    if (v0.nw, v0.nu, v0.nz, v0.ny) != (v1.nw, v1.nu, v1.nz, v1.ny) || v0.sys.order() != v1.sys.order() {
+        return Err("scheduled central controller: the vertex plants differ in their sizes".into());
+    }
+    for (name, a, b) in [("B", &v0.sys.b, &v1.sys.b), ("C", &v0.sys.c, &v1.sys.c), ("D", &v0.sys.d, &v1.sys.d)] {
+        if !same(a, b) {
+            return Err(format!("scheduled central controller: the vertex plants differ in {name}; only A may depend on the scheduling parameter (thesis Fig. 3.19)"));
+        }
+    }
+    if !(options.gamma_factor > 1.0 && options.gamma_factor.is_finite()) {
+        return Err(format!("scheduled central controller: the gamma factor must exceed 1, got {}", options.gamma_factor));
+    }
+    if !(options.decay_rate >= 0.0 && options.decay_rate.is_finite()) {
+        return Err(format!("scheduled central controller: the decay rate must be >= 0, got {}", options.decay_rate));
+    }
+    let n = v0.sys.order();
+    let shift = scale(&eye(n), options.decay_rate);
+    let shifted: Vec<AugmentedPlant> = vertices
+        .iter()
+        .map(|v| {
+            let mut v = v.clone();
+            v.sys.a = &v.sys.a + &shift;
+            v
+        })
+        .collect();
+    let mut centre = shifted[0].clone();
+    centre.sys.a = scale(&(&shifted[0].sys.a + &shifted[1].sys.a), 0.5);
+    let centre_optimum = super::hinf_synthesis(&centre, Default::default()).map_err(|e| format!("scheduled central controller: the centre plant: {e}"))?.gamma;
+    let gamma = options.gamma_factor * centre_optimum;
+    let (x, y) = riccati_pair(&normalise(&centre)?, gamma).map_err(|e| format!("scheduled central controller: the centre plant's Riccati pair at {gamma:.6}: {e}"))?;
+    let mut controllers = Vec::new();
+    let mut shifted_loops = Vec::new();
+    let mut loops = Vec::new();
+    for (v, original) in shifted.iter().zip(vertices) {
+        let np = normalise(v)?;
+        check_assumptions(&np)?;
+        let k_shifted = controller_for_plant(v, &np, controller_from_pair(&np, gamma, &x, &y)?)?;
+        shifted_loops.push(lft_lower(&v.sys, v.nu, v.ny, &k_shifted)?);
+        // Back from the shifted design: K(s) = K_a(s + a).
+        let mut k = k_shifted;
+        k.a = &k.a - &shift_of(k.a.nrows(), options.decay_rate);
+        let closed = lft_lower(&original.sys, original.nu, original.ny, &k)?;
+        if !closed.is_stable()? {
+            return Err("scheduled central controller: a vertex closed loop is unstable".into());
+        }
+        controllers.push(k);
+        loops.push(closed);
+    }
+    let vertex_norms = loops.iter().map(|cl| hinf_norm(cl, 1e-6).map(|h| h.value)).collect::<Result<Vec<_>, _>>()?;
+    let level = 1.1 * vertex_norms.iter().copied().fold(0.0, f64::max);
+    let certificate = common_lyapunov(&shifted_loops, &loops, level / CERTIFICATE_GAMMA_FACTOR).map(|(p, _)| (level, p));
+    Ok(CentralScheduledDesign { centre_optimum, riccati_gamma: gamma, controllers, vertex_norms, certificate })
+}
+
+fn shift_of(n: usize, a: f64) -> Mat<f64> {
+    scale(&eye(n), a)
+}
