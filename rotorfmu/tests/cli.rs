@@ -241,7 +241,7 @@ fn design_lpv_for_the_rig_writes_a_certified_scheduled_controller() {
     let rig = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig.toml");
     let (report_path, controller_path) = (dir.join("report.json"), dir.join("rig-lpv.toml"));
     let pd = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig-pd-controller.toml");
-    let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard", "--modes", "4", "--check-modes", "4", "--pd-controller", pd, "--report", report_path.to_str().unwrap(), "-o", controller_path.to_str().unwrap()]);
+    let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard", "--method", "riccati", "--modes", "4", "--check-modes", "4", "--grid-points", "3", "--pd-controller", pd, "--report", report_path.to_str().unwrap(), "-o", controller_path.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report_path).unwrap()).unwrap();
     assert_eq!(report["method"], "riccati");
@@ -261,6 +261,51 @@ fn design_lpv_for_the_rig_writes_a_certified_scheduled_controller() {
     let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard", "--method", "simplex"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && stderr.contains("simplex"), "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `design lpv --rotor` with the default method (`central`, 18 modes): a two-vertex controller
+/// whose report says it is not certified and why, with every check stable on the design and
+/// the check model (18 modes here, for time; the committed 40-mode run is
+/// docs/rig-lpv-hard.json) and the sampled loop; and option errors that name the option.
+#[test]
+fn design_lpv_central_for_the_rig_reports_frozen_speed_checks() {
+    let dir = std::env::temp_dir().join(format!("rotorfmu-rig-lpv-central-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let rig = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig.toml");
+    let pd = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig-pd-controller.toml");
+    let (report_path, controller_path) = (dir.join("report.json"), dir.join("rig-lpv.toml"));
+    let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard", "--damping", "0.002", "--check-damping", "0.002", "--check-modes", "18", "--grid-points", "11", "--pd-controller", pd, "--report", report_path.to_str().unwrap(), "-o", controller_path.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report_path).unwrap()).unwrap();
+    assert_eq!(report["method"], "central");
+    assert_eq!(report["modes"], 18);
+    assert_eq!(report["certificate"]["certified"], false, "{}", report["certificate"]);
+    assert!(report["certificate"]["why"].as_str().unwrap().contains("Lyapunov"));
+    assert!(report["gamma_certified"].is_null());
+    let gamma = report["gamma"].as_f64().unwrap();
+    let decay = report["decay_rate_per_s"].as_f64().unwrap();
+    assert_eq!(decay, 2.0);
+    let checks = report["checks"].as_array().unwrap();
+    assert_eq!(checks.len(), 21);
+    for c in checks {
+        // gamma is the larger vertex norm; in between the frozen norm is lower (measured 0.554
+        // at the centre against 0.5825).
+        assert!(c["augmented_norm"].as_f64().unwrap() <= gamma * (1.0 + 1e-6), "{c}");
+        // The decay rate is designed at the centre only; measured -1.95 at the ends.
+        assert!(c["max_real_part"].as_f64().unwrap() < -0.9 * decay, "{c}");
+        assert!(c["check_modes_max_real_part"].as_f64().unwrap() < -0.9 * decay, "{c}");
+        assert!(c["sampled_spectral_radius"].as_f64().unwrap() < 1.0, "{c}");
+    }
+    assert_eq!(report["check_grid"]["points"], 11);
+    assert!(report["check_grid"]["worst_max_real_part"].as_f64().unwrap() < -0.9 * decay);
+    let text = std::fs::read_to_string(&controller_path).unwrap();
+    assert!(text.contains("frozen-speed gamma") && text.matches("[[model.lpv.vertices]]").count() == 2, "{text}");
+    for (option, value) in [("--gamma-factor", "1.0"), ("--decay-rate", "-1"), ("--grid-points", "1"), ("--damping", "x")] {
+        let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard", "--pd-controller", pd, option, value]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && stderr.contains(option) && stderr.contains(value), "{option} {value}: {stderr}");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

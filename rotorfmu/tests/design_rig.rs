@@ -106,3 +106,64 @@ fn design_command_writes_a_controller_and_a_consistent_report() {
     assert!(!bad.status.success());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+fn config(file: &str) -> ControllerConfig {
+    let text = std::fs::read_to_string(root().join(file)).unwrap();
+    let table: toml::Table = toml::from_str(&text).unwrap();
+    let config: ControllerConfig = table["model"].clone().try_into().unwrap();
+    Controller::new(&config).expect("the controller FMU accepts the file");
+    config
+}
+
+fn state_space(lti: rotorsim::controller::Lti) -> StateSpace {
+    StateSpace::new(lti.a, lti.b, lti.c, lti.d).unwrap()
+}
+
+/// Thesis Fig. 3.25 by closed-loop poles, on the 40-mode check model (22 modes more than either
+/// design model), with the committed files read as the controller FMU reads them: the LTI hard
+/// design of 151 rad/s is stable there and unstable at 314 rad/s; the LPV controller
+/// (configs/rig-lpv-hard.toml, scheduled on the speed) is stable at both, continuous and as the
+/// FMU samples it at 8192 Hz (the convex combination of the zero-order-hold vertices).
+#[test]
+fn lti_design_of_151_fails_at_314_where_the_lpv_controller_holds() {
+    let model = rig();
+    let lti = law("configs/rig-hinf-hard.toml");
+    let at_151 = check_loop(&model, &spec(), 40, 151.0, &lti).unwrap();
+    let at_314 = check_loop(&model, &spec(), 40, 314.0, &lti).unwrap();
+    assert!(at_151.stable(), "LTI at its design speed: {at_151:?}");
+    // docs/CONTROL.md: +16.0 1/s; any positive real part is the claim.
+    assert!(!at_314.stable(), "LTI at 314 rad/s: {at_314:?}");
+    let lpv = config("configs/rig-lpv-hard.toml");
+    for speed in [151.0, 314.0] {
+        let k = state_space(Controller::continuous_law_at(&lpv, speed).unwrap());
+        let check = check_loop(&model, &spec(), 40, speed, &k).unwrap();
+        // The design's decay rate is 2 1/s; docs/rig-lpv-hard.json reports -2.24 and -2.48 here.
+        assert!(check.max_real_part < -1.0, "LPV at {speed} rad/s: {check:?}");
+        let sampled = state_space(Controller::sampled_law_at(&lpv, speed).unwrap());
+        let radius = rotorsim::control::amb_design::sampled_spectral_radius_of(&model, &spec(), 40, speed, &sampled, 8192.0).unwrap();
+        assert!(radius < 1.0, "LPV sampled at {speed} rad/s: spectral radius {radius}");
+        // Performance near the LTI design's at its speed: the peak of sigma_max(H) within a factor
+        // 1.5 of the LTI one (measured 2.93e-6 against 2.71e-6; the thesis finds LPV worse too).
+        assert!(check.peak_h < 1.5 * at_151.peak_h, "LPV peak H {} against LTI {}", check.peak_h, at_151.peak_h);
+    }
+}
+
+/// The LPV controller on a fine speed grid of [0, 628] rad/s with the 40-mode model: stable at
+/// every frozen speed (the `central` design has no common Lyapunov matrix, so the grid is the
+/// evidence). Between the report's points, 31.4 rad/s apart, the abscissa moves by at most
+/// 0.06 1/s, so between points 2 rad/s apart it cannot reach the axis from -1.95.
+#[test]
+fn lpv_controller_is_stable_on_a_fine_speed_grid() {
+    let model = rig();
+    let lpv = config("configs/rig-lpv-hard.toml");
+    let mut worst = f64::NEG_INFINITY;
+    for k in 0..=314 {
+        let speed = 2.0 * k as f64;
+        let controller = state_space(Controller::continuous_law_at(&lpv, speed).unwrap());
+        let abscissa = rotorsim::control::amb_design::loop_abscissa(&model, &spec(), 40, speed, &controller).unwrap();
+        assert!(abscissa < 0.0, "unstable at {speed} rad/s: max Re {abscissa}");
+        worst = worst.max(abscissa);
+    }
+    // docs/rig-lpv-hard.json: -1.954 at 628 rad/s.
+    assert!(worst < -1.0, "worst max Re {worst}");
+}

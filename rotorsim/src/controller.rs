@@ -604,6 +604,40 @@ impl Controller {
         }
     }
 
+    /// The continuous law at the speed `omega`: for `[model.lpv]` the convex combination (3.41)
+    /// of the two neighbouring vertex laws, as [`schedule`] weighs them; other laws as
+    /// [`Controller::continuous_law`]. For closed-loop analysis at a frozen speed.
+    pub fn continuous_law_at(config: &ControllerConfig, omega: f64) -> Result<Lti, String> {
+        let Some(lpv) = &config.lpv else { return Self::continuous_law(config) };
+        let (inputs, outputs) = (2 * config.sensors.len(), 2 * config.actuators.len());
+        let laws = lpv.vertices.iter().enumerate().map(|(i, v)| Lti::from_config(&format!("lpv.vertices[{i}]"), v, inputs, outputs)).collect::<Result<Vec<_>, _>>()?;
+        Ok(Self::blend(&lpv.speeds, omega, &laws))
+    }
+
+    /// The sampled law the controller FMU runs at the speed `omega`: for `[model.lpv]` the
+    /// convex combination of the zero-order-hold discretised vertices (the FMU interpolates the
+    /// sampled vertices, not the continuous ones); other laws as [`Controller::sampled_law`].
+    pub fn sampled_law_at(config: &ControllerConfig, omega: f64) -> Result<Lti, String> {
+        let Some(lpv) = &config.lpv else { return Self::sampled_law(config) };
+        let rate = config.sample_rate.ok_or("sampled_law_at: the description has no sample_rate")?;
+        let (inputs, outputs) = (2 * config.sensors.len(), 2 * config.actuators.len());
+        let mut laws = Vec::new();
+        for (i, v) in lpv.vertices.iter().enumerate() {
+            let lti = Lti::from_config(&format!("lpv.vertices[{i}]"), v, inputs, outputs)?;
+            let (phi, gamma) = lti.zoh(1.0 / rate);
+            laws.push(Lti { a: phi, b: gamma, c: lti.c, d: lti.d });
+        }
+        Ok(Self::blend(&lpv.speeds, omega, &laws))
+    }
+
+    fn blend(speeds: &[f64], omega: f64, laws: &[Lti]) -> Lti {
+        let (i, w) = schedule(speeds, omega);
+        let j = (i + 1).min(laws.len() - 1);
+        let mix = |x: &Mat<f64>, y: &Mat<f64>| Mat::<f64>::from_fn(x.nrows(), x.ncols(), |r, c| (1.0 - w) * x[(r, c)] + w * y[(r, c)]);
+        let (p, q) = (&laws[i], &laws[j]);
+        Lti { a: mix(&p.a, &q.a), b: mix(&p.b, &q.b), c: mix(&p.c, &q.c), d: mix(&p.d, &q.d) }
+    }
+
     fn linear(lti: Lti, period: Option<f64>) -> Law {
         match period {
             Some(ts) => {
