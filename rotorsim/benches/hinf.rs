@@ -10,7 +10,7 @@
 
 use rotorsim::control::amb_design::{design_amb_hinf, plant_with_modes, AmbDesignOptions};
 use rotorsim::control::amb_plant::{augmented_plant, balancing_scaling, scale_states, AmbPlantSpec, HinfWeights};
-use rotorsim::control::hinf_lpv::{riccati_lpv_synthesis, RiccatiLpvOptions};
+use rotorsim::control::hinf_lpv::{central_scheduled_synthesis, riccati_lpv_synthesis, CentralScheduledOptions, RiccatiLpvOptions};
 use rotorsim::control::random::random_lqr_problem;
 use rotorsim::rotor::{RotorConfig, RotorModel};
 use rotorsim::control::{hinf_synthesis, read_plant_json, solve_lqr_care, HinfOptions};
@@ -57,6 +57,18 @@ fn main() {
     }
     let (t_lpv, lpv) = best_of(3, || riccati_lpv_synthesis(&vertices, &RiccatiLpvOptions::default()).unwrap());
     println!("rotorsim: rig LPV design (Riccati method, 4 modes, [0, 628] rad/s): {t_lpv:.3} s, certified gamma {:.4}, {} Riccati pairs; {:.1} x the LTI design's time", lpv.gamma, lpv.evaluations, t_lpv / t);
+
+    // The committed rig LPV controller (configs/rig-lpv-hard.toml): the scheduled central
+    // controller on 18 modes with 0.2 % modal damping, as `design lpv --rotor` makes it (the
+    // synthesis and the vertex checks, not the report's loop checks).
+    let spec = AmbPlantSpec::thesis_rig(0.002);
+    let mut vertices: Vec<_> = [0.0, 628.0].iter().map(|&w| augmented_plant(&plant_with_modes(&model, &spec, 18, w).unwrap(), &weights).unwrap()).collect();
+    let scaling = balancing_scaling(&vertices[0].sys.a);
+    for v in &mut vertices {
+        v.sys = scale_states(&v.sys, &scaling);
+    }
+    let (t_central, central) = best_of(3, || central_scheduled_synthesis(&vertices, &CentralScheduledOptions::default()).unwrap());
+    println!("rotorsim: rig LPV design (central method, 18 modes, [0, 628] rad/s): {t_central:.3} s, vertex norms {:?}; {:.1} x the LTI design's time", central.vertex_norms, t_central / t);
 
     let python = std::env::var("ROTORSIM_PYTHON").unwrap_or_else(|_| "python3".into());
     let out = match Command::new(&python).arg(root.join("scripts/hinf_reference.py")).arg("--bench").output() {
