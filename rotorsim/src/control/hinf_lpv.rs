@@ -258,17 +258,9 @@ fn common_lyapunov(shifted: &[StateSpace], closed: &[StateSpace], gamma: f64) ->
         let b = blocks(&[&[&c0.b, &scale(&d, s)]]);
         let c = blocks(&[&[&c0.c], &[&scale(&e, g_riccati / s)]]);
         let dm = blocks(&[&[&c0.d, &zeros(nz, rank)], &[&zeros(rank, nw), &zeros(rank, rank)]]);
-        // A'P + PA + (PB + C'D) R^-1 (B'P + D'C) + C'C = 0, R = g^2 I - D'D, as the CARE
-        // A_h'P + P A_h - P (-B R^-1 B') P + C'(I + D R^-1 D')C = 0, A_h = A + B R^-1 D'C.
-        let mut r = scale(&(&t(&dm) * &dm), -1.0);
-        for i in 0..r.nrows() {
-            r[(i, i)] += g_riccati * g_riccati;
-        }
-        let r_inv = sym(&inv(&r, "g^2 I - D'D")?);
-        let a_h = &centre + &b * &r_inv * &t(&dm) * &c;
-        let q = sym(&(&t(&c) * &(&eye(nz + rank) + &dm * &r_inv * &t(&dm)) * &c));
-        let p = match super::care::solve_care_factored(&a_h, &super::care::Quadratic { b: b.clone(), r_inv: scale(&r_inv, -1.0) }, &q) {
-            Ok(sol) => scale(&sym(&sol.x), 1.0 / g_riccati),
+        let with_bound = StateSpace { a: centre.clone(), b, c, d: dm, sample_time: None };
+        let p = match bounded_real_storage(&with_bound, g_riccati) {
+            Ok(p) => p,
             Err(err) => {
                 last = format!("s = {s:.2e}: {err}");
                 continue;
