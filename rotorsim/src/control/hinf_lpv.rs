@@ -588,7 +588,7 @@ pub fn central_scheduled_synthesis(vertices: &[AugmentedPlant], options: &Centra
         shifted_loops.push(lft_lower(&v.sys, v.nu, v.ny, &k_shifted)?);
         // Back from the shifted design: K(s) = K_a(s + a).
         let mut k = k_shifted;
-        k.a = &k.a - &shift_of(k.a.nrows(), options.decay_rate);
+        k.a = &k.a - &scale(&eye(k.a.nrows()), options.decay_rate);
         let closed = lft_lower(&original.sys, original.nu, original.ny, &k)?;
         if !closed.is_stable()? {
             return Err("scheduled central controller: a vertex closed loop is unstable".into());
@@ -600,8 +600,4 @@ pub fn central_scheduled_synthesis(vertices: &[AugmentedPlant], options: &Centra
     let level = 1.1 * vertex_norms.iter().copied().fold(0.0, f64::max);
     let certificate = common_lyapunov(&shifted_loops, &loops, level / CERTIFICATE_GAMMA_FACTOR).map(|(p, _)| (level, p));
     Ok(CentralScheduledDesign { centre_optimum, riccati_gamma: gamma, controllers, vertex_norms, certificate })
-}
-
-fn shift_of(n: usize, a: f64) -> Mat<f64> {
-    scale(&eye(n), a)
 }
