@@ -121,6 +121,31 @@ def controller_inputs():
     ])
 
 
+LPV_SPEEDS = (0.0, 628.0)  # configs/rig-lpv-hard.toml, [model.lpv] speeds: the vertices
+
+
+def lpv_controller_inputs():
+    """controller_inputs, plus the scheduling input Omega: at the 0 rad/s vertex until 4 ms, a
+    ramp across the whole scheduling range to the 628 rad/s vertex by 14 ms, held to 19 ms, and a
+    step back to 314 rad/s (the middle, theta = 0) at 19 ms. The sensor signals are unchanged, so
+    what differs from rig_hinf_hard's reference is the controller and its schedule: the vertex
+    controllers alone, their convex combination along the ramp, and a jump of the combination."""
+    inputs = controller_inputs()
+    low, high = LPV_SPEEDS
+    ramp = [min(max((t - 4e-3) / 10e-3, 0.0), 1.0) for t in inputs["time"]]
+    omega = np.array([low + (high - low) * r for r in ramp])
+    rows = [(t, *(inputs[n][i] for n in inputs.dtype.names[1:]), omega[i]) for i, t in enumerate(inputs["time"])]
+    # The step at 19 ms: a repeated time row (value before, after), between two sample rows.
+    step_time = 19e-3
+    at = int(np.searchsorted(inputs["time"], step_time))
+    before = rows[at - 1]
+    after_values = [float(np.interp(step_time, inputs["time"], inputs[n])) for n in inputs.dtype.names[1:]]
+    stepped = [(step_time, *after_values, high), (step_time, *after_values, 0.5 * (low + high))]
+    rows = rows[:at] + stepped + [(r[0], *r[1:-1], 0.5 * (low + high)) for r in rows[at:]]
+    assert before[0] < step_time
+    return table([*inputs.dtype.names[1:], "Omega"], rows)
+
+
 def rig_rotor_inputs(force, until):
     """The free rig (no bearings, no gravity in the rotor FMU) at 151 rad/s, the H-infinity design
     speed: a force of `force` N on nde.Fz from 10 ms to `until` (time events), a force on
@@ -225,6 +250,8 @@ SCENARIOS = {
     "rig_pd": Scenario(controller_inputs, 0.025, CONTROLLER_STEP),
     "rig_hinf_hard": Scenario(controller_inputs, 0.025, CONTROLLER_STEP),
     "rig_hinf_soft": Scenario(controller_inputs, 0.025, CONTROLLER_STEP),
+    # The LPV controller (configs/rig-lpv-hard.toml) with its schedule Omega moving: lpv_controller_inputs.
+    "rig_lpv": Scenario(lpv_controller_inputs, 0.025, CONTROLLER_STEP),
     # rig_rotor: a 100 N pulse of 2 ms; rig_contact_rotor: 2 kN held, pressing nde into its
     # 0.825 mm ring from 15 ms on (the free rotor has nothing else to hold it): repeated contact.
     "rig_rotor": Scenario(lambda: rig_rotor_inputs(100.0, 0.012), 0.1, ROTOR_STEP, RIG_OUTPUTS),

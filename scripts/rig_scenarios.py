@@ -19,6 +19,7 @@ controllers at 125 and 151 rad/s.
 
 import argparse
 import csv
+import io
 import math
 import re
 import sys
@@ -79,14 +80,67 @@ class OpenedSystem:
     index: dict  # slave index by instance name
     refs: dict  # value reference by instance name, then variable name
     step_seconds: float
-    controller: str  # the controller's instance name ("pd", "hinf")
+    controller: str  # the controller's instance name ("pd", "hinf", "lpv")
     name: str
+    # Every "instance.Omega" input that carries the rotor speed (speed_inputs): the rotor's, and an
+    # LPV controller's scheduling parameter. A system wired by hand has the rotor's only.
+    speed_inputs: tuple = ("rotor.Omega",)
+
+    def set_speed(self, manipulator, omega):
+        """Overrides every speed input of the system with `omega` [rad/s] through the override
+        manipulator `manipulator` (applied before the next step, kept): rotor and LPV controller
+        see the same speed, whatever the SSD's start values were."""
+        for name in self.speed_inputs:
+            instance, variable = name.split(".", 1)
+            assert manipulator.slave_real_values(slave_index=self.index[instance], variable_references=[self.refs[instance][variable]],
+                                                 values=[float(omega)]), name
 
     @property
     def has_aux_bearing(self):
         """Whether the rotor FMU has the node-15 auxiliary bearing (rig_contact_rotor.fmu); the
         hand-wired loop of scripts/simulate_rig.py (rig_rotor.fmu) has none."""
         return CONTACT_FORCE in self.refs["rotor"]
+
+
+SPEED_INPUT = "Omega"  # the rotor FMU's speed input, and the scheduling input of an LPV controller FMU
+
+
+def speed_inputs(ssp_path):
+    """Every component input named Omega that is not connected, as "instance.Omega", the rotor's
+    first: the rotor's speed, and any other FMU that takes the speed as an input of its own (an
+    LPV controller's scheduling parameter, rig_lpv.ssp; the separate contact FMU of
+    disk_contact.ssp). The rotor FMU outputs its angle phi, not its speed, so nothing can connect
+    them, and whatever changes the speed must set each of them (docs/SYSTEMS.md, "Speed"). Read
+    from each component's own modelDescription.xml inside the archive (the SSD lists only the
+    connected ports and the start values)."""
+    import xml.etree.ElementTree as ET
+
+    with zipfile.ZipFile(ssp_path) as archive:
+        ssd = ET.fromstring(archive.read("SystemStructure.ssd"))
+        local = lambda element: element.tag.rsplit("}", 1)[-1]  # noqa: E731
+        connected = {(c.get("endElement"), c.get("endConnector")) for c in ssd.iter() if local(c) == "Connection"}
+        found = []
+        for component in (c for c in ssd.iter() if local(c) == "Component"):
+            name, source = component.get("name"), component.get("source")
+            with zipfile.ZipFile(io.BytesIO(archive.read(source))) as fmu:
+                description = ET.fromstring(fmu.read("modelDescription.xml"))
+            if any(v.get("name") == SPEED_INPUT and v.get("causality") == "input" for v in description.iter("ScalarVariable")) \
+                    and (name, SPEED_INPUT) not in connected:
+                found.append(f"{name}.{SPEED_INPUT}")
+    return sorted(found, key=lambda n: (not n.startswith("rotor."), n))
+
+
+def speed_changes(ssp_path, omega):
+    """[("instance.Omega", omega), ...] for every speed input (speed_inputs): the entries of
+    run_in_libcosim's `changes` that set the speed of the whole system."""
+    return [(name, float(omega)) for name in speed_inputs(ssp_path)]
+
+
+def speed_change_args(ssp_path, time_s, omega):
+    """`rotorfmu simulate` arguments that set every speed input (speed_inputs) to `omega` before
+    the step that starts at `time_s`: one --change per input (the runner changes one variable at
+    a time)."""
+    return [arg for name in speed_inputs(ssp_path) for arg in ("--change", f"{time_s!r}:{name}={float(omega)!r}")]
 
 
 def ssp_step_seconds(ssp_path):
@@ -177,7 +231,7 @@ def open_ssp(ssp_path):
     problems = rig_wiring_problems(ssp_path, controllers[0])
     if problems:
         raise ValueError("\n".join(problems))
-    return OpenedSystem(execution, index, refs, ssp_step_seconds(ssp_path), controllers[0], ssp_path.stem)
+    return OpenedSystem(execution, index, refs, ssp_step_seconds(ssp_path), controllers[0], ssp_path.stem, tuple(speed_inputs(ssp_path)))
 
 
 def ssd_parameter_set(ssp_path):
@@ -296,8 +350,9 @@ def run_mass_loss(system=DEFAULT_SYSTEM, omega=125.0, duration=2.0, mass_loss_ti
     steps = int(round(duration / dt))
     loss_step = int(round(mass_loss_time / dt))
     # Held for the whole run (the override manipulator keeps it); the auxiliary bearing inside the
-    # rotor FMU slips with this same input (docs/SYSTEMS.md, "Speed").
-    override("Omega", omega)
+    # rotor FMU slips with this same input, and an LPV controller is scheduled on its own Omega,
+    # set with it (docs/SYSTEMS.md, "Speed").
+    opened.set_speed(manipulator, omega)
 
     def before_step(k):
         if k == loss_step:
@@ -410,8 +465,9 @@ def main(argv=None):
 
 # --- Shared by the mass-loss, impulse and run-up scenarios (run_mass_loss, scripts/scenario_impulse.py, scenario_runup.py) ---
 
-def record_steps(opened, steps, before_step=None, label=None, observer=None):
-    """Steps an opened system `steps` times, recording COLUMNS after every step; before_step(k)
+def record_steps(opened, steps, before_step=None, label=None, observer=None, extra_rotor_outputs=()):
+    """Steps an opened system `steps` times, recording COLUMNS after every step, then the rotor
+    outputs `extra_rotor_outputs` (columns appended after COLUMNS); before_step(k)
     is called before step k (to change inputs through a manipulator). Stops when a displacement
     leaves the air gap, a value is not finite or a step fails. Returns (times, values, status,
     reason, wall seconds, contact force): the last the radial force at the node-15 auxiliary bearing
@@ -425,8 +481,9 @@ def record_steps(opened, steps, before_step=None, label=None, observer=None):
     rotor, controller = index["rotor"], index[opened.controller]
     rotor_refs = [refs["rotor"][o] for o in ROTOR_OUTPUTS]
     controller_refs = [refs[opened.controller][c] for c in CURRENTS]
+    extra_refs = [refs["rotor"][o] for o in extra_rotor_outputs]
     dt = opened.step_seconds
-    values = np.full((steps, len(COLUMNS)), np.nan)
+    values = np.full((steps, len(COLUMNS) + len(extra_refs)), np.nan)
     contact_ref = [refs["rotor"][CONTACT_FORCE]] if opened.has_aux_bearing else None
     contact = np.full(steps, np.nan) if contact_ref else None
     status, reason, done = "ok", "", 0
@@ -442,8 +499,10 @@ def record_steps(opened, steps, before_step=None, label=None, observer=None):
         if not stepped:
             status, reason = "unstable", reason or f"step at t = {k * dt:.4f} s failed (fmi error)"
             break
-        values[k] = observer.last_real_values(slave_index=rotor, variable_references=rotor_refs) + \
+        values[k, : len(COLUMNS)] = observer.last_real_values(slave_index=rotor, variable_references=rotor_refs) + \
             observer.last_real_values(slave_index=controller, variable_references=controller_refs)
+        if extra_refs:
+            values[k, len(COLUMNS):] = observer.last_real_values(slave_index=rotor, variable_references=extra_refs)
         if contact_ref:
             contact[k] = observer.last_real_values(slave_index=rotor, variable_references=contact_ref)[0]
         done = k + 1

@@ -109,10 +109,11 @@ def run_impulse(system, omega=0.0, duration=0.5, pulse=400.0, pulse_length=0.015
     if not 0 < pulse_length < duration:
         raise ValueError(f"the pulse of {pulse_length} s does not fit in the run of {duration} s")
     ex = opened.execution
-    if omega != 0.0:
-        speed = CosimManipulator.create_override()
-        ex.add_manipulator(manipulator=speed)
-        assert speed.slave_real_values(slave_index=opened.index["rotor"], variable_references=[opened.refs["rotor"]["Omega"]], values=[omega])
+    # Always set, 0 included: a system's SSD may start at another speed (rig_lpv.ssp: 151 rad/s),
+    # and every speed input is set (rotor and an LPV controller's schedule, OpenedSystem.set_speed).
+    speed = CosimManipulator.create_override()
+    ex.add_manipulator(manipulator=speed)
+    opened.set_speed(speed, omega)
     scenario = CosimManipulator.create_scenario_manager()
     ex.add_manipulator(manipulator=scenario)
     with tempfile.TemporaryDirectory() as folder:

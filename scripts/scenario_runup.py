@@ -93,7 +93,7 @@ def run_runup(system=rig_scenarios.DEFAULT_SYSTEM, start_hz=2.0, stop_hz=30.0, d
         if k == 0:
             assert manipulator.slave_real_values(slave_index=rotor, variable_references=[refs[f"{rig_scenarios.MASS_LOSS_DISK}.eps"]],
                                                  values=[eccentricity])
-        assert manipulator.slave_real_values(slave_index=rotor, variable_references=[refs["Omega"]], values=[float(speeds[k])])
+        opened.set_speed(manipulator, speeds[k])  # the rotor's Omega, and an LPV controller's with it
 
     label = f"{opened.name} run-up {start_hz:g}-{stop_hz:g} Hz" if progress else None
     times, values, status, reason, wall, contact = rig_scenarios.record_steps(opened, steps, before_step, label)
