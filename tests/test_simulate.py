@@ -1,5 +1,6 @@
 """`rotorfmu simulate` (the project's own master, target/release/rotorfmu) against libcosim on the
-same SSPs (target/ssp/rig_pd.ssp and the two H-infinity rigs): the same FMUs, the same 0.1 ms
+same SSPs (target/ssp/rig_pd.ssp, the two LTI H-infinity rigs and the gain-scheduled rig_lpv.ssp
+at its SSD speed, 151 rad/s on rotor and controller): the same FMUs, the same 0.1 ms
 step, the same Jacobi exchange (libcosim's FixedStepAlgorithm steps every instance, then
 transfers every connection: docs/SYSTEMS.md), the same communication points and step sizes
 (whole nanoseconds / 1e9, the step as a difference of doubles) and the same force pulse (100 N
@@ -47,7 +48,7 @@ def run_libcosim(ssp, columns):
     return rows
 
 
-@pytest.mark.parametrize("name", ["rig_pd", "rig_hinf_hard", "rig_hinf_soft"])
+@pytest.mark.parametrize("name", ["rig_pd", "rig_hinf_hard", "rig_hinf_soft", "rig_lpv"])
 def test_rotorfmu_simulate_agrees_with_libcosim(name, tmp_path):
     ssp = SSP / f"{name}.ssp"
     header, ours = run_rotorfmu(ssp, tmp_path / f"{name}.csv")

@@ -130,15 +130,16 @@ def test_fmpy_reads_and_runs_the_rig_pd_ssp_as_the_hand_wired_loop():
         assert difference <= RELATIVE_BOUND * max(scale, 1e-12), (name, difference, scale)
 
 
-@pytest.mark.parametrize("name", ["rig_hinf_hard", "rig_hinf_soft"])
-def test_libcosim_loads_the_hinf_ssps_with_every_connection(name):
-    """The H-infinity systems load and close the loop: a 1 N pulse at nde reaches the currents of
-    both bearings through the controller."""
+@pytest.mark.parametrize("name, controller", [("rig_hinf_hard", "hinf"), ("rig_hinf_soft", "hinf"), ("rig_lpv", "lpv")])
+def test_libcosim_loads_the_hinf_ssps_with_every_connection(name, controller):
+    """The H-infinity systems (LTI and the gain-scheduled rig_lpv) load and close the loop: a 1 N
+    pulse at nde reaches the currents of both bearings through the controller."""
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
 
     execution, index, refs = open_in_libcosim(name)
-    assert sorted(index) == ["amb_de", "amb_nde", "hinf", "rotor"]
+    assert sorted(index) == sorted(["amb_de", "amb_nde", controller, "rotor"])
+    index["hinf"], refs["hinf"] = index[controller], refs[controller]
     observer = CosimObserver.create_last_value()
     execution.add_observer(observer=observer)
     manipulator = CosimManipulator.create_override()
@@ -153,7 +154,8 @@ def test_libcosim_loads_the_hinf_ssps_with_every_connection(name):
         assert received == sent
 
 
-@pytest.mark.parametrize("name, controller", [("rig_pd", "rig_pd"), ("rig_hinf_hard", "rig_hinf_hard"), ("rig_hinf_soft", "rig_hinf_soft")])
+@pytest.mark.parametrize("name, controller", [("rig_pd", "rig_pd"), ("rig_hinf_hard", "rig_hinf_hard"), ("rig_hinf_soft", "rig_hinf_soft"),
+                                              ("rig_lpv", "rig_lpv")])
 def test_each_ssp_carries_the_built_fmus_once(name, controller):
     """The two bearings share resources/amb.fmu, and every resource is the FMU scripts/build-fmus
     just wrote (not a stale copy)."""
@@ -327,7 +329,7 @@ def test_a_missing_bearing_force_is_warned_at_export_and_refused_by_open_ssp(tmp
         rig_scenarios.open_ssp(ssp)
 
 
-@pytest.mark.parametrize("name", ["rig_pd", "rig_hinf_hard", "rig_hinf_soft"])
+@pytest.mark.parametrize("name", ["rig_pd", "rig_hinf_hard", "rig_hinf_soft", "rig_lpv"])
 def test_each_rig_ssp_has_the_auxiliary_bearing_at_node_15(name):
     """The rotor each rig SSP carries has its auxiliary bearing at the non-driven end, node 15 (the
     shaft's last node), with the clearance of configs/rig-contact.toml, and its contact outputs; the
@@ -351,3 +353,135 @@ def test_each_rig_ssp_has_the_auxiliary_bearing_at_node_15(name):
         assert f'name="{output}"' in description, output
     opened = rig_scenarios.open_ssp(SSP / f"{name}.ssp")
     assert opened.has_aux_bearing
+
+
+# --- The gain-scheduled rig (rig_lpv.ssp) and its two speed inputs ---
+#
+# The LPV controller is scheduled on an input Omega of its own; the rotor FMU outputs its angle
+# phi, not its speed, so nothing connects the two, and configs/systems/rig_lpv.toml sets both
+# start values (151 rad/s). Whatever changes the speed must set both: rig_scenarios.speed_inputs
+# finds them in the archive, OpenedSystem.set_speed (every libcosim scenario) and
+# speed_changes / speed_change_args (run_in_libcosim, `rotorfmu simulate --change`) set them.
+
+LPV_SSP = SSP / "rig_lpv.ssp"
+LPV_DEFAULT_SPEED = 151.0  # configs/systems/rig_lpv.toml, both start values
+OTHER_SPEED = 314.0  # not the SSD's: the LTI design's unstable speed of thesis Fig. 3.25
+LPV_RECORDED = ["rotor.Omega", "lpv.Omega", "rotor.amb_nde.rz", "rotor.amb_nde.ry", "rotor.nde.rz", "lpv.amb_de.i_z",
+                "lpv.amb_de.i_y", "lpv.amb_nde.i_z", "lpv.amb_nde.i_y"]
+LPV_STEPS = 500  # 0.05 s
+PULSE_CHANGES = [(0, "rotor.nde.Fz", PULSE), (int(round(PULSE_LENGTH / 1e-4)), "rotor.nde.Fz", 0.0)]
+
+
+def test_speed_inputs_are_found_in_each_system():
+    """The rotor's speed first, then every other unconnected input called Omega."""
+    assert rig_scenarios.speed_inputs(LPV_SSP) == ["rotor.Omega", "lpv.Omega"]
+    assert rig_scenarios.speed_inputs(SSP / "disk_contact.ssp") == ["rotor.Omega", "contact.Omega"]
+    for name in ("rig_pd", "rig_hinf_hard", "rig_hinf_soft"):
+        assert rig_scenarios.speed_inputs(SSP / f"{name}.ssp") == ["rotor.Omega"], name
+    assert rig_scenarios.open_ssp(LPV_SSP).speed_inputs == ("rotor.Omega", "lpv.Omega")
+    # The SSD starts both at the same speed.
+    bindings = {p.name: p.value for p in rig_scenarios.ssd_parameter_set(LPV_SSP).parameters}
+    assert bindings["rotor.Omega"] == bindings["lpv.Omega"] == LPV_DEFAULT_SPEED
+
+
+def run_lpv_in_rotorfmu(tmp_path, ssp, speed_args, label):
+    import subprocess
+
+    out = tmp_path / f"{label}.csv"
+    args = [str(ROTORFMU), "simulate", str(ssp), "--stop", str(LPV_STEPS * 1e-4), "--out", str(out), "--record", ",".join(LPV_RECORDED)]
+    args += speed_args
+    for k, name, value in PULSE_CHANGES:
+        args += ["--change", f"{k * 1e-4!r}:{name}={value!r}"]
+    subprocess.run(args, check=True, capture_output=True)
+    return np.loadtxt(out, delimiter=",", skiprows=1)[1:, 1:]  # row 0 is after initialization
+
+
+def test_the_lpv_controller_follows_a_speed_change_with_the_rotor(tmp_path):
+    """At 314 rad/s (not the SSD's 151), set through speed_change_args in `rotorfmu simulate` and
+    speed_changes in libcosim: both instances hold the speed at every step, the two masters agree
+    to rounding, and the run equals one of an SSP whose start values are 314 rad/s on both (so
+    the controller really runs at the new speed). Left on the rotor alone, the controller stays
+    at 151 rad/s and the loop differs: the hazard the helpers remove."""
+    import subprocess
+
+    ours = run_lpv_in_rotorfmu(tmp_path, LPV_SSP, rig_scenarios.speed_change_args(LPV_SSP, 0.0, OTHER_SPEED), "changed")
+    np.testing.assert_array_equal(ours[:, :2], OTHER_SPEED)  # rotor.Omega, lpv.Omega after every step
+
+    changes = {0: rig_scenarios.speed_changes(LPV_SSP, OTHER_SPEED)}
+    for k, name, value in PULSE_CHANGES:
+        changes.setdefault(k, []).append((name, value))
+    theirs, _ = rig_scenarios.run_in_libcosim(LPV_SSP, LPV_STEPS, LPV_RECORDED, changes)
+    np.testing.assert_array_equal(theirs[:, :2], OTHER_SPEED)
+    for column, name in enumerate(LPV_RECORDED[2:], start=2):
+        scale = np.abs(theirs[:, column]).max()
+        assert scale > 0, name
+        # The same Jacobi scheme in both masters (tests/test_simulate.py): 1e-12, rounding.
+        assert np.abs(ours[:, column] - theirs[:, column]).max() <= 1e-12 * scale, name
+
+    # The same system exported with both start values at 314 rad/s: identical (measured:
+    # difference 0; only the row after initialization, which is dropped, shows 151 or 314).
+    text = (ROOT / "configs" / "systems" / "rig_lpv.toml").read_text().replace('"../../target/fmu/', f'"{ROOT / "target" / "fmu"}/')
+    edited = text.replace(f"Omega = {LPV_DEFAULT_SPEED!r}", f"Omega = {OTHER_SPEED!r}")
+    assert edited.count(f"Omega = {OTHER_SPEED!r}") == 2
+    (tmp_path / "rig_lpv.toml").write_text(edited)
+    subprocess.run([str(ROTORFMU), "system", str(tmp_path / "rig_lpv.toml"), "-o", str(tmp_path / "rig_lpv.ssp")], check=True,
+                   capture_output=True)
+    started = run_lpv_in_rotorfmu(tmp_path, tmp_path / "rig_lpv.ssp", [], "started")
+    np.testing.assert_array_equal(started, ours)
+
+    # The rotor alone changed: the controller schedules on 151 rad/s, the loop differs by percent
+    # (measured 5 % of amb_nde.rz's peak, 7 % of the amb_de.i_z's), far above rounding.
+    rotor_only = run_lpv_in_rotorfmu(tmp_path, LPV_SSP, ["--change", f"0:rotor.Omega={OTHER_SPEED!r}"], "rotor_only")
+    np.testing.assert_array_equal(rotor_only[:, 1], LPV_DEFAULT_SPEED)
+    rz = LPV_RECORDED.index("rotor.amb_nde.rz")
+    assert np.abs(rotor_only[:, rz] - ours[:, rz]).max() > 1e-2 * np.abs(ours[:, rz]).max()
+
+
+def test_the_scenarios_set_the_lpv_controllers_speed():
+    """OpenedSystem.set_speed, which every libcosim scenario (mass loss, impulse, run-up, LTI
+    against LPV) uses for the speed, sets the controller's Omega with the rotor's."""
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+
+    opened = rig_scenarios.open_ssp(LPV_SSP)
+    observer = CosimObserver.create_last_value()
+    opened.execution.add_observer(observer=observer)
+    manipulator = CosimManipulator.create_override()
+    opened.execution.add_manipulator(manipulator=manipulator)
+    opened.set_speed(manipulator, OTHER_SPEED)
+    assert opened.execution.step(step_count=3)
+    for instance in ("rotor", "lpv"):
+        seen = observer.last_real_values(slave_index=opened.index[instance], variable_references=[opened.refs[instance]["Omega"]])
+        assert seen == [OTHER_SPEED], instance
+
+
+def test_fmpy_runs_the_lpv_ssp_as_rotorfmu_simulate(tmp_path):
+    """fmpy's simulate_ssp with the SSD's start values (both speeds 151 rad/s) and a held 50 N at
+    nde (the start value of the free input, fmpy's only way in: docs/SYSTEMS.md), against
+    `rotorfmu simulate` with the same held force: the same fixed-step Jacobi loop, so rounding
+    (the bound of the fmpy comparison above, 1e-9 of each signal's peak)."""
+    import subprocess
+
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import Parameter
+
+    parameters = rig_scenarios.ssd_parameter_set(LPV_SSP)
+    assert {(p.name, p.value) for p in parameters.parameters} >= {("rotor.Omega", LPV_DEFAULT_SPEED), ("lpv.Omega", LPV_DEFAULT_SPEED)}
+    parameters.parameters.append(Parameter(name="rotor.nde.Fz", type="Real", value=HELD_FORCE))
+    result = simulate_ssp(str(LPV_SSP), stop_time=DURATION, step_size=1e-4, parameter_set=parameters)
+    assert len(result) == STEPS
+
+    out = tmp_path / "held.csv"
+    compared = ["rotor.amb_de.rz", "rotor.amb_nde.rz", "rotor.s11.rz"] + [f"lpv.{c}" for c in CURRENTS]
+    subprocess.run([str(ROTORFMU), "simulate", str(LPV_SSP), "--stop", str(DURATION), "--out", str(out), "--set",
+                    f"rotor.nde.Fz={HELD_FORCE!r}", "--record", ",".join(compared + ["rotor.nde.rz", "rotor.nde.ry"])],
+                   check=True, capture_output=True)
+    ours = np.loadtxt(out, delimiter=",", skiprows=1)[1:, 1:]
+    assert ours.shape == (STEPS, len(compared) + 2)
+    # Contact-free (below 0.95 of the clearance): the comparison is of the linear loop.
+    assert np.hypot(ours[:, -2], ours[:, -1]).max() < 0.95 * CLEARANCE
+    assert np.abs(ours[:, 1]).max() > 1e-5  # the force moved the rotor
+    for column, name in enumerate(compared):
+        scale = np.abs(ours[:, column]).max()
+        difference = np.abs(result[name] - ours[:, column]).max()
+        assert difference <= RELATIVE_BOUND * max(scale, 1e-12), (name, difference, scale)
