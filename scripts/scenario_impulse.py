@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """The impulse experiment of thesis 3.4.1 (Figs. 3.13, 3.14; SPEC 11): a force of 400 N for
 0.015 s applied by the non-driven-end magnetic bearing (station amb_nde, node 12), PD against the
-hard and soft H-infinity controllers, each loop loaded from its SSP archive in libcosim
-(target/ssp/rig_pd.ssp, rig_hinf_hard.ssp, rig_hinf_soft.ssp).
+hard and soft H-infinity controllers, and the hard gain-scheduled (LPV) H-infinity controller
+(thesis 3.7.1, Fig. 3.26), each loop loaded from its SSP archive in libcosim
+(target/ssp/rig_pd.ssp, rig_hinf_hard.ssp, rig_hinf_soft.ssp, rig_lpv.ssp).
 
 The pulse is an extra force on the rotor's `amb_nde.Fz` input, which the bearing FMU drives:
 libcosim's scenario manager adds it to the connected value (action "bias") for the pulse's steps
@@ -10,8 +11,9 @@ and removes it ("reset"), so the bearing's own force still reaches the rotor unc
 
 The thesis ran it with the rotor at rest. The H-infinity designs of this repository are LTI
 designs at 151 rad/s, stable on the linear model only in 111-193 (hard) and 127-179 rad/s (soft)
-(docs/CONTROL.md), so at rest they diverge; the script therefore runs all three at 151 rad/s as
-well (--spin-speed).
+(docs/CONTROL.md), so at rest they diverge; the script therefore runs all of them at 151 rad/s as
+well (--spin-speed). The LPV design is stable at every speed of [0, 628] rad/s; its speed
+(rotor and controller schedule) is set for every run, 0 included (rig_lpv.ssp starts at 151).
 
     .venv/bin/python scripts/scenario_impulse.py [--duration 0.5] [--pulse 400] [--pulse-length 0.015]
         [--spin-speed 151] [--out target/scenario-impulse]
@@ -35,7 +37,7 @@ import numpy as np
 
 import rig_scenarios
 
-SYSTEMS = ["rig_pd", "rig_hinf_hard", "rig_hinf_soft"]
+SYSTEMS = ["rig_pd", "rig_hinf_hard", "rig_hinf_soft", "rig_lpv"]
 PULSE_STATION = "amb_nde"  # the non-driven-end magnetic bearing applies the pulse (thesis 3.4.1)
 REPORTED_STATIONS = ["amb_nde", "nde"]  # the thesis's "non-driven end magnetic and auxiliary bearing"
 DEFAULT_OUT = rig_scenarios.ROOT / "target" / "scenario-impulse"

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
-"""The mass-loss experiment of thesis 3.4.2 for the three rig controllers: PD, hard and soft
-H-infinity (target/ssp/rig_pd.ssp, rig_hinf_hard.ssp, rig_hinf_soft.ssp), each loaded from its SSP
-in libcosim, at 125 and 151 rad/s: 200 g cm lost at the non-driven-end disk at t = 0.5 s
+"""The mass-loss experiment of thesis 3.4.2 for the four rig controllers: PD, hard and soft
+H-infinity (LTI, designed for 151 rad/s) and the hard gain-scheduled (LPV) H-infinity
+(target/ssp/rig_pd.ssp, rig_hinf_hard.ssp, rig_hinf_soft.ssp, rig_lpv.ssp), each loaded from its SSP
+in libcosim, at 125 and 151 rad/s (held on the rotor and, for rig_lpv, on its controller's
+schedule): 200 g cm lost at the non-driven-end disk at t = 0.5 s
 (scripts/rig_scenarios.py runs one case).
 
     .venv/bin/python scripts/scenario_mass_loss.py [--duration 2] [--mass-loss-time 0.5]
@@ -23,7 +25,7 @@ from pathlib import Path
 
 import rig_scenarios
 
-SYSTEMS = ["rig_pd", "rig_hinf_hard", "rig_hinf_soft"]
+SYSTEMS = ["rig_pd", "rig_hinf_hard", "rig_hinf_soft", "rig_lpv"]
 REPORTED_STATIONS = ["s5", "s11", "nde"]
 DEFAULT_OUT = rig_scenarios.ROOT / "target" / "scenario-mass-loss"
 

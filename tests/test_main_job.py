@@ -156,7 +156,7 @@ def test_the_scenario_script_compares_the_three_controllers_at_both_speeds(tmp_p
     for tag in ("125", "151"):
         with open(tmp_path / f"mass_loss_{tag}.csv") as fh:
             rows = list(csv.DictReader(fh))
-        assert [r["system"] for r in rows] == ["rig_pd", "rig_hinf_hard", "rig_hinf_soft"]
+        assert [r["system"] for r in rows] == ["rig_pd", "rig_hinf_hard", "rig_hinf_soft", "rig_lpv"]
         for row in rows:
             assert row["status"] in ("ok", "unstable"), row
             if row["status"] == "ok":

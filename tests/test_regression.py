@@ -114,3 +114,29 @@ def test_rerun_equals_the_reference_to_rounding(name):
         if deviation > MAX_DEVIATION_OF_RANGE * max(span, np.finfo(float).tiny):
             worst[signal] = (deviation, span)
     assert worst == {}, f"{name}: (deviation, range) beyond {MAX_DEVIATION_OF_RANGE} of the range: {worst}"
+
+
+# The LPV controller's reference (rig_lpv) moves its scheduling input Omega across the whole
+# range (scripts/make_reference.py, lpv_controller_inputs). The reference must depend on that
+# schedule, not only on the sensor inputs: rerun with Omega held at either vertex, the currents
+# are far from the reference (measured: up to 33 % of a signal's range held at 0 rad/s, 16 % at
+# 628 rad/s), and held at 0 the band rule itself refuses it.
+@pytest.mark.parametrize("held", [0.0, 628.0])
+def test_the_lpv_reference_depends_on_the_schedule(held):
+    options, reference, _ = rerun("rig_lpv")
+    _, _, in_file = reference_files("rig_lpv")
+    inputs = read_csv(str(in_file))
+    assert np.ptp(inputs["Omega"]) == 628.0  # the schedule spans both vertices
+    inputs["Omega"] = held
+    result = simulate_fmu(str(ROOT / "target" / "fmu" / "rig_lpv.fmu"), start_time=options["StartTime"], stop_time=options["StopTime"],
+                          output_interval=options["StepSize"], relative_tolerance=options["RelTol"], input=inputs,
+                          output=list(reference.dtype.names[1:]))
+    # The reference has one more row (the repeated time of the 19 ms speed step; fmpy's rerun
+    # keeps one): compare on the rerun's grid.
+    worst = max(float(np.max(np.abs(np.interp(result["time"], reference["time"], reference[s]) - result[s]))) / float(np.ptp(reference[s]))
+                for s in reference.dtype.names[1:])
+    # 10 %: the band's half-width, so the schedule moves the currents by more than the band rule
+    # tolerates at some point; far beyond the 1e-6 rounding bound above.
+    assert worst > 0.1, worst
+    if held == 0.0:
+        assert validate_result(result, reference, options["StartTime"], options["StopTime"]) is not None

@@ -1,11 +1,13 @@
 """The thesis scenarios (SPEC 11) at reduced length, each checked against physics it must obey:
-scripts/scenario_impulse.py, scenario_runup.py and scenario_disk_bistability.py (the mass-loss
+scripts/scenario_impulse.py, scenario_lti_lpv.py, scenario_runup.py and scenario_disk_bistability.py (the mass-loss
 scripts, scripts/rig_scenarios.py and scenario_mass_loss.py, are tests/test_main_job.py's).
 
 References, independent of the FMUs:
 - the PD loop's linear model (rig_scenarios.pd_loop_response): the free rotor's receptances from
   `rotorfmu frf` closed by hand with the sampled PD law, the bearing's linearised law and
   low-pass and the co-simulation's holds;
+- the H-infinity designs' linear closed loops on the 40-mode model (their reports,
+  docs/rig-hinf-hard.json and docs/rig-lpv-hard.json: poles at each speed);
 - for the disk system the closed forms of SPEC 9 / thesis (4.11)-(4.12).
 """
 
@@ -23,6 +25,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 import rig_scenarios  # noqa: E402
 import scenario_disk_bistability as bistability  # noqa: E402
 import scenario_impulse as impulse  # noqa: E402
+import scenario_lti_lpv as lti_lpv  # noqa: E402
 import scenario_runup as runup  # noqa: E402
 
 SSP = rig_scenarios.SSP_DIR
@@ -132,9 +135,114 @@ def test_impulse_script_writes_its_table_and_plots(tmp_path):
                            "--out", str(tmp_path), "--no-progress"], capture_output=True, text=True, timeout=300, check=True)
     assert f"output folder: {tmp_path}" in done.stdout
     rows = (tmp_path / "impulse.csv").read_text().splitlines()
-    assert len(rows) == 1 + 6  # three controllers, at rest and at 151 rad/s
+    assert len(rows) == 1 + 8  # four controllers (PD, hard and soft LTI, LPV), at rest and at 151 rad/s
     assert all(row.split(",")[4] in ("settled", "not settled", "unstable") for row in rows[1:])
     for name in ("impulse_rest.png", "impulse_151.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
+
+
+# --- LTI against LPV (thesis 3.6.3, Fig. 3.25) ---
+
+LTI_LPV_DURATION = 0.4  # scenario_lti_lpv.py runs 1 s; the LTI loop at 314 rad/s is stopped at 0.19 s
+
+
+@pytest.fixture(scope="module")
+def lti_lpv_runs():
+    """{(label, speed): run}: 1000 N for 1 ms at disk4, the hard LTI (151 rad/s) and LPV designs
+    at 151 and 314 rad/s (every speed input held: rotor and, in rig_lpv, the controller)."""
+    return {(label, speed): lti_lpv.run_pulse(SSP / f"{system}.ssp", speed, LTI_LPV_DURATION, label=label, progress=False)
+            for speed in (151.0, 314.0) for label, system in lti_lpv.CONTROLLERS.items()}
+
+
+def test_the_lti_design_diverges_at_314_rad_s_like_its_linear_model(lti_lpv_runs):
+    """Thesis: "The system became unstable although the initial response is almost identical."
+    The linear loop on the 40-mode model has a pole at +16.0 + 925.2j 1/s at 314 rad/s (its
+    sampled form at the controller's 8192 Hz: +23.6 1/s); the co-simulated loop must grow at
+    that rate and frequency until the auxiliary bearing and the magnet's air gap stop it."""
+    run, at_design = lti_lpv_runs[("LTI", 314.0)], lti_lpv_runs[("LTI", 151.0)]
+    status, reason = run.verdict
+    assert status == "unstable" and run.status == "unstable", reason
+    assert run.time[-1] < LTI_LPV_DURATION  # stopped (measured: a failed amb step at 0.1905 s)
+    # Node 15 hit its ring before the stop (measured: first contact at 0.1818 s).
+    assert (run.contact_force > 0).any() and run.time[np.argmax(run.contact_force > 0)] < run.time[-1]
+    max_re, sampled = lti_lpv.linear_model("rig_hinf_hard", 314.0)
+    assert max_re == pytest.approx(16.0, abs=0.05) and sampled == pytest.approx(23.6, abs=0.1)
+    # The envelope at the magnet, where the growing mode dominates first, before the first
+    # contact: measured +24.9 1/s, 5 % above the sampled loop's rate (the co-simulation adds the
+    # 0.1 ms holds, 1.5 steps on the control path: 8 degrees at 147 Hz, and the bearing is
+    # nonlinear at up to half its air gap). Bound: between the continuous model's rate and 25 %
+    # above the sampled one; a loop that merely rang would have a rate <= 0.
+    growth = run.growth_rate("amb_nde")
+    assert max_re <= growth <= 1.25 * sampled, growth
+    # The growing oscillation is the linear model's unstable pole: 925.2 rad/s (147.3 Hz). The
+    # spectrum of the orbit (rz + j ry) over 0.09 s before the first contact (measured
+    # 924.2 rad/s; the FFT's zero-padded peak of a growing oscillation in 0.09 s, 2 %).
+    window = (run.time > 0.09) & (run.time < 0.18)
+    orbit = run.column("amb_nde.rz")[window] + 1j * run.column("amb_nde.ry")[window]
+    n = 1 << 16
+    frequency = np.fft.fftfreq(n, run.time[1] - run.time[0])[np.argmax(np.abs(np.fft.fft(orbit * np.hanning(len(orbit)), n)))]
+    assert abs(2 * np.pi * frequency) == pytest.approx(925.19, rel=0.02)
+    # The initial response is that of the design speed: first swings within 2 % (measured 0.02 %
+    # at nde and disk4, 0.7 % at the magnet; the unstable mode has grown by e^(24.9 x 0.012) =
+    # 1.3 from its small start by the first peak).
+    for station in lti_lpv.REPORTED_STATIONS:
+        assert run.first_swing_peak(station) == pytest.approx(at_design.first_swing_peak(station), rel=0.02), station
+
+
+def test_the_lpv_design_decays_at_both_speeds_well_inside_the_clearances(lti_lpv_runs):
+    """Thesis: "The gain-scheduled controller performs equally well at both speeds." Its linear
+    loop is stable at every speed of [0, 628] rad/s (slowest pole -2.23 1/s at 151, -2.48 at 314)."""
+    for speed in (151.0, 314.0):
+        run = lti_lpv_runs[("LPV", speed)]
+        status, reason = run.verdict
+        assert run.status == "ok" and status == "stable", (speed, reason)
+        assert not (run.contact_force > 0).any(), speed  # node 15 never touches its ring
+        # The first swing is the largest: 0.50 of node 15's clearance and 0.11 of the magnet's
+        # air gap (measured); bounds with a fifth of margin.
+        assert run.peak("nde") < 0.6 * rig_scenarios.AUX_CLEARANCE, speed
+        assert run.peak("amb_nde") < 0.13 * rig_scenarios.AIR_GAP, speed
+        for station in lti_lpv.REPORTED_STATIONS:
+            # Decaying over the second half (measured -1.5 to -4.7 1/s) ...
+            assert run.growth_rate(station) < 0, (speed, station)
+            # ... to below half of the first swing over the last 10 % of the run (measured 0.11
+            # to 0.35). An orbit decaying at the linear loop's slowest rate from the first swing
+            # at 12 ms would be at e^(-2.23 x 0.35) = 0.46 there.
+            assert run.residual(station) < 0.5, (speed, station)
+    # Equally well: the first swings at the two speeds within 2 % (measured 0.01 % at nde and
+    # disk4, 0.5 % at the magnet; the schedule moves only the gyroscopic part).
+    for station in lti_lpv.REPORTED_STATIONS:
+        assert lti_lpv_runs[("LPV", 314.0)].first_swing_peak(station) == pytest.approx(
+            lti_lpv_runs[("LPV", 151.0)].first_swing_peak(station), rel=0.02), station
+
+
+def test_lti_and_lpv_take_the_pulse_alike_at_the_design_speed(lti_lpv_runs):
+    """Thesis 3.6.3 (Fig. 3.24 at 125 rad/s, and Fig. 3.25's 151 rad/s panel): "The time response
+    characteristics of the LTI and LPV H-infinity controllers are similar." First swings within
+    15 % at each NDE station: measured LPV above LTI by 8.7 % at the magnet, 2.7 % at node 15,
+    2.3 % at disk4. The bound tells the two hard designs apart from the other controllers: with
+    the same pulse at 151 rad/s the soft H-infinity design's disk4 peak is 18 % above the hard
+    LTI's and PD's 31 % (measured for this bound)."""
+    lti, lpv = lti_lpv_runs[("LTI", 151.0)], lti_lpv_runs[("LPV", 151.0)]
+    assert lti.status == "ok" and not (lti.contact_force > 0).any(), lti.reason
+    for station in lti_lpv.REPORTED_STATIONS:
+        ratio = lpv.first_swing_peak(station) / lti.first_swing_peak(station)
+        assert 1 / 1.15 < ratio < 1.15, (station, ratio)
+        # The same first swing in time too (within 1 ms of each other; measured 0.1-0.5 ms).
+        assert abs(lpv.peak_time(station) - lti.peak_time(station)) < 1e-3, station
+
+
+def test_lti_lpv_script_writes_its_table_and_plots(tmp_path):
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "scenario_lti_lpv.py"), "--duration", "0.25",
+                           "--out", str(tmp_path), "--no-progress"], capture_output=True, text=True, timeout=300, check=True)
+    assert f"output folder: {tmp_path}" in done.stdout
+    import csv
+
+    with open(tmp_path / "lti_lpv.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [(r["controller"], float(r["omega_rad_s"])) for r in rows] == [("LTI", 151.0), ("LPV", 151.0), ("LTI", 314.0), ("LPV", 314.0)]
+    assert [r["status"] for r in rows] == ["stable", "stable", "unstable", "stable"]
+    assert float(rows[2]["nde_first_contact_s"]) < 0.25 and float(rows[2]["linear_max_re_per_s"]) > 0
+    for name in ("lti_lpv.png", "lti_lpv_stations.png"):
         assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
 
 
