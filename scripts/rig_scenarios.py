@@ -463,7 +463,7 @@ def main(argv=None):
     print(summary(run))
     return 0 if run.status == "ok" else 1
 
-# --- Shared by the mass-loss, impulse and run-up scenarios (run_mass_loss, scripts/scenario_impulse.py, scenario_runup.py) ---
+# --- Shared by the mass-loss, impulse, run-up and LTI-LPV scenarios (run_mass_loss, scripts/scenario_impulse.py, scenario_runup.py, scenario_lti_lpv.py) ---
 
 def record_steps(opened, steps, before_step=None, label=None, observer=None, extra_rotor_outputs=()):
     """Steps an opened system `steps` times, recording COLUMNS after every step, then the rotor
