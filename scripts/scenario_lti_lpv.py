@@ -62,6 +62,10 @@ ENVELOPE_WINDOW = 0.025  # [s] the envelope: the largest orbit radius in each wi
 # 40-mode check model at a grid of speeds.
 REPORTS = {"rig_hinf_hard": rig_scenarios.ROOT / "docs" / "rig-hinf-hard.json",
            "rig_lpv": rig_scenarios.ROOT / "docs" / "rig-lpv-hard.json"}
+# The controller descriptions the FMUs are built from (scripts/build-fmus): their sample rate
+# turns the reports' sampled spectral radius into a rate.
+CONTROLLER_DESCRIPTIONS = {"rig_hinf_hard": rig_scenarios.ROOT / "configs" / "rig-hinf-hard.toml",
+                           "rig_lpv": rig_scenarios.ROOT / "configs" / "rig-lpv-hard.toml"}
 
 
 @dataclass
@@ -169,17 +173,16 @@ def linear_model(system, omega):
     """(max Re of the closed-loop poles [1/s], the sampled loop's rate ln(rho) f_s [1/s]) of the
     linear loop on the 40-mode check model at `omega`, from the design's report: exact at the
     report's speeds (LTI: 0, 151, 314, 628 rad/s), linearly interpolated between them otherwise
-    (LPV: 21 speeds, 31.4 rad/s apart). Not the co-simulation: no 0.1 ms holds, the bearing
-    linearised."""
+    (LPV: 21 speeds, 31.4 rad/s apart). The sampled rate is ln(rho) f_s, f_s the controller's
+    sample rate. Not the co-simulation: no 0.1 ms holds, the bearing linearised."""
     report = json.loads(Path(REPORTS[system]).read_text())
+    rate = float(rig_scenarios._read_toml(CONTROLLER_DESCRIPTIONS[system])["model"]["sample_rate"])  # [Hz]
     if "hinf_checks" in report:  # rotorfmu design hinf
         checks = [(c["speed_rad_s"], c["max_real_part"]) for c in report["hinf_checks"] if c["modes"] == report["check_modes"]]
         sampled = [(s["speed_rad_s"], s["hinf"]) for s in report["sampled_loop_spectral_radius"]]
-        rate = 8192.0
     else:  # rotorfmu design lpv
         checks = [(c["speed_rad_s"], c["check_modes_max_real_part"]) for c in report["checks"]]
         sampled = [(c["speed_rad_s"], c["sampled_spectral_radius"]) for c in report["checks"]]
-        rate = 8192.0
     speeds, max_re = np.array(checks).T
     s_speeds, rho = np.array(sampled).T
     if not speeds.min() <= omega <= speeds.max():
