@@ -292,6 +292,7 @@ mod golden {
             ("configs/rig-pd-controller.toml", "modelDescription/rig_pd.xml"),
             ("configs/rig-hinf-hard.toml", "modelDescription/rig_hinf_hard.xml"),
             ("configs/rig-hinf-soft.toml", "modelDescription/rig_hinf_soft.xml"),
+            ("configs/rig-lpv-hard.toml", "modelDescription/rig_lpv.xml"),
             ("configs/disk-recovery-controller.toml", "modelDescription/disk_recovery.xml"),
             ("configs/rig-recovery-controller.toml", "modelDescription/rig_recovery.xml"),
         ];
