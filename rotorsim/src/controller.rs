@@ -276,8 +276,36 @@ enum Law {
     /// PD axes and LTI controllers: one step law; `continuous` keeps the law to rediscretise
     /// when the communication step changes.
     Linear { law: StepLaw, continuous: Option<(Lti, f64)> },
-    /// Discretised vertices and their speeds.
-    Scheduled { vertices: Vec<StepLaw>, speeds: Vec<f64> },
+    /// Discretised vertices and their speeds, and the convex combination (3.41) at the speed
+    /// `blended_at` (NaN: none yet), formed once per speed: a held speed costs one LTI step per
+    /// step, not two. The combination of the step laws is that of their outputs and updates,
+    /// and exactly a vertex at a vertex's speed (weights 0 and 1).
+    Scheduled { vertices: Vec<StepLaw>, speeds: Vec<f64>, blended: StepLaw, blended_at: f64 },
+}
+
+impl Law {
+    /// The step law to run at `omega`.
+    fn at(&mut self, omega: f64) -> &StepLaw {
+        match self {
+            Law::Linear { law, .. } => law,
+            Law::Scheduled { vertices, speeds, blended, blended_at } => {
+                // A NaN speed never compares equal, so it is never cached.
+                if *blended_at != omega {
+                    let (i, w) = schedule(speeds, omega);
+                    let (low, high) = (&vertices[i], &vertices[(i + 1).min(vertices.len() - 1)]);
+                    let mix = |dst: &mut [f64], a: &[f64], b: &[f64]| {
+                        for (d, (x, y)) in dst.iter_mut().zip(a.iter().zip(b)) {
+                            *d = if w == 0.0 { *x } else { (1.0 - w) * x + w * y };
+                        }
+                    };
+                    mix(&mut blended.update, &low.update, &high.update);
+                    mix(&mut blended.output, &low.output, &high.output);
+                    *blended_at = omega;
+                }
+                blended
+            }
+        }
+    }
 }
 
 /// Integrator of one actuator axis (PD with `k_i > 0`).
@@ -483,7 +511,8 @@ impl Controller {
                 let (phi, gamma) = lti.zoh(period);
                 vertices.push(StepLaw::new(&phi, &gamma, &lti.c, &lti.d));
             }
-            Law::Scheduled { vertices, speeds: lpv.speeds.clone() }
+            let blended = vertices[0].clone();
+            Law::Scheduled { vertices, speeds: lpv.speeds.clone(), blended, blended_at: f64::NAN }
         };
         let order = match (&config.state_space, &config.lpv) {
             (Some(s), _) => s.a.len(),
@@ -766,15 +795,9 @@ impl Controller {
         self.work[..n].copy_from_slice(&self.state[..n]);
         self.work[n..].copy_from_slice(&self.input);
         let width = self.work.len();
+        let law = self.law.at(omega);
         for r in 0..self.output.len() {
-            self.output[r] = match &self.law {
-                Law::Linear { law, .. } => row_dot(&law.output, r, width, &self.work),
-                Law::Scheduled { vertices, speeds } => {
-                    let (i, w) = schedule(speeds, omega);
-                    let low = row_dot(&vertices[i].output, r, width, &self.work);
-                    if w == 0.0 { low } else { (1.0 - w) * low + w * row_dot(&vertices[i + 1].output, r, width, &self.work) }
-                }
-            };
+            self.output[r] = row_dot(&law.output, r, width, &self.work);
         }
         for (k, g) in self.integrators.iter().enumerate() {
             self.output[g.output] -= g.k_i * self.state[n + k];
@@ -829,15 +852,9 @@ impl Controller {
     fn advance(&mut self, omega: f64, h: f64, integrate: bool) {
         let n = self.order();
         let width = self.work.len();
+        let law = self.law.at(omega);
         for r in 0..n {
-            self.next_state[r] = match &self.law {
-                Law::Linear { law, .. } => row_dot(&law.update, r, width, &self.work),
-                Law::Scheduled { vertices, speeds } => {
-                    let (i, w) = schedule(speeds, omega);
-                    let low = row_dot(&vertices[i].update, r, width, &self.work);
-                    if w == 0.0 { low } else { (1.0 - w) * low + w * row_dot(&vertices[i + 1].update, r, width, &self.work) }
-                }
-            };
+            self.next_state[r] = row_dot(&law.update, r, width, &self.work);
         }
         self.state[..n].copy_from_slice(&self.next_state);
         crate::linalg::flush_tiny(&mut self.state[..n]);

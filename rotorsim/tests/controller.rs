@@ -182,6 +182,45 @@ fn lpv_equals_the_vertex_controllers_at_the_vertices() {
     assert_eq!(schedule(&[0.0, 200.0, 600.0], 400.0), (1, 0.5));
 }
 
+/// Between the vertices, with the speed changing every 25 samples (so the controller's blend of
+/// the vertex laws is formed anew), the LPV controller runs the difference equation of the
+/// convex combination (3.41) of the zero-order-hold vertices, `Controller::sampled_law_at`,
+/// iterated here by hand. Tolerance: 1e-12 of the largest output, the rounding of a 4-term dot
+/// product summed in another order over 200 samples of a stable loop.
+#[test]
+fn lpv_between_the_vertices_runs_the_combination_of_the_sampled_vertices() {
+    let text = lpv([0.0, 600.0]);
+    let table: toml::Table = toml::from_str(&text).unwrap();
+    let config: ControllerConfig = table["model"].clone().try_into().unwrap();
+    let mut c = Controller::new(&config).unwrap();
+    let u = inputs(200);
+    let speed = |k: usize| [150.0, 450.0, 450.0, 37.5, 600.0, 0.0, 299.0, 150.0][(k / 25) % 8];
+    c.set_input(&[u[0]]);
+    c.initialize(speed(0), true);
+    let mut x = [0.0f64; 2];
+    let mut worst = 0.0f64;
+    let mut largest = 0.0f64;
+    for (k, d) in u.iter().enumerate() {
+        let law = Controller::sampled_law_at(&config, speed(k)).unwrap();
+        let input = [d[0], d[1]];
+        if k > 0 {
+            c.set_input(&[*d]);
+            c.step((k - 1) as f64 / 4096.0, 1.0 / 4096.0, speed(k), true);
+        }
+        // y_k = C x_k + D u_k, then x_{k+1} = Phi x_k + Gamma u_k (the update runs after the
+        // output, with this sample's input, as Controller::step does).
+        let y: Vec<f64> = (0..2).map(|r| (0..2).map(|j| law.c[(r, j)] * x[j] + law.d[(r, j)] * input[j]).sum()).collect();
+        for r in 0..2 {
+            worst = worst.max((c.output()[r] - y[r]).abs());
+            largest = largest.max(y[r].abs());
+        }
+        let next: Vec<f64> = (0..2).map(|r| (0..2).map(|j| law.a[(r, j)] * x[j] + law.b[(r, j)] * input[j]).sum()).collect();
+        x = [next[0], next[1]];
+    }
+    assert!(largest > 0.0);
+    assert!(worst <= 1e-12 * largest, "largest difference {worst:e} of outputs up to {largest:e}");
+}
+
 /// PD with an integrator and a current limit, constant error: the integral grows as k_i e t
 /// while the current is free, and stops once the current sits at the limit (clamping), so the
 /// current leaves the limit as soon as the error reverses.
