@@ -337,6 +337,23 @@ fn balancing_coordinates(x: &Mat<f64>, y: &Mat<f64>) -> Result<Mat<f64>, String>
     Ok(Mat::<f64>::from_fn(n, n, |i, j| (0..n).map(|k| r[(i, k)] * u[(k, j)]).sum::<f64>() / sv[j].sqrt()))
 }
 
+/// Two vertex plants of one speed segment that differ in `A` only (Fig. 3.19), or why not.
+fn check_segment(vertices: &[AugmentedPlant], method: &str) -> Result<(), String> {
+    if vertices.len() != 2 {
+        return Err(format!("{method}: two vertex plants (a speed segment), got {}", vertices.len()));
+    }
+    let (v0, v1) = (&vertices[0], &vertices[1]);
+    if (v0.nw, v0.nu, v0.nz, v0.ny) != (v1.nw, v1.nu, v1.nz, v1.ny) || v0.sys.order() != v1.sys.order() {
+        return Err(format!("{method}: the vertex plants differ in their sizes"));
+    }
+    for (name, a, b) in [("B", &v0.sys.b, &v1.sys.b), ("C", &v0.sys.c, &v1.sys.c), ("D", &v0.sys.d, &v1.sys.d)] {
+        if !same(a, b) {
+            return Err(format!("{method}: the vertex plants differ in {name}; only A may depend on the scheduling parameter (thesis Fig. 3.19)"));
+        }
+    }
+    Ok(())
+}
+
 /// The plant in the state coordinates `x = T x~`.
 fn in_coordinates(p: &AugmentedPlant, tm: &Mat<f64>, tm_inv: &Mat<f64>) -> Result<AugmentedPlant, String> {
     let s = &p.sys;
@@ -357,18 +374,8 @@ struct Problem {
 }
 
 fn prepare(vertices: &[AugmentedPlant], options: &RiccatiLpvOptions) -> Result<Problem, String> {
-    if vertices.len() != 2 {
-        return Err(format!("Riccati LPV synthesis: two vertex plants (a speed segment), got {}", vertices.len()));
-    }
+    check_segment(vertices, "Riccati LPV synthesis")?;
     let (v0, v1) = (&vertices[0], &vertices[1]);
-    if (v0.nw, v0.nu, v0.nz, v0.ny) != (v1.nw, v1.nu, v1.nz, v1.ny) || v0.sys.order() != v1.sys.order() {
-        return Err("Riccati LPV synthesis: the vertex plants differ in their sizes".into());
-    }
-    for (name, a, b) in [("B", &v0.sys.b, &v1.sys.b), ("C", &v0.sys.c, &v1.sys.c), ("D", &v0.sys.d, &v1.sys.d)] {
-        if !same(a, b) {
-            return Err(format!("Riccati LPV synthesis: the vertex plants differ in {name}; only A may depend on the scheduling parameter (thesis Fig. 3.19)"));
-        }
-    }
     for v in vertices {
         check_assumptions(&normalise(v)?)?;
     }
@@ -545,18 +552,8 @@ pub struct CentralScheduledDesign {
 /// are checked stable here, and a common Lyapunov matrix is searched (one level, 1.1 times the
 /// larger vertex norm) but not required.
 pub fn central_scheduled_synthesis(vertices: &[AugmentedPlant], options: &CentralScheduledOptions) -> Result<CentralScheduledDesign, String> {
-    if vertices.len() != 2 {
-        return Err(format!("scheduled central controller: two vertex plants (a speed segment), got {}", vertices.len()));
-    }
-    let (v0, v1) = (&vertices[0], &vertices[1]);
-    if (v0.nw, v0.nu, v0.nz, v0.ny) != (v1.nw, v1.nu, v1.nz, v1.ny) || v0.sys.order() != v1.sys.order() {
-        return Err("scheduled central controller: the vertex plants differ in their sizes".into());
-    }
-    for (name, a, b) in [("B", &v0.sys.b, &v1.sys.b), ("C", &v0.sys.c, &v1.sys.c), ("D", &v0.sys.d, &v1.sys.d)] {
-        if !same(a, b) {
-            return Err(format!("scheduled central controller: the vertex plants differ in {name}; only A may depend on the scheduling parameter (thesis Fig. 3.19)"));
-        }
-    }
+    check_segment(vertices, "scheduled central controller")?;
+    let v0 = &vertices[0];
     if !(options.gamma_factor > 1.0 && options.gamma_factor.is_finite()) {
         return Err(format!("scheduled central controller: the gamma factor must exceed 1, got {}", options.gamma_factor));
     }
