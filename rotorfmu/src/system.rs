@@ -272,6 +272,9 @@ fn resolve_endpoint<'a>(endpoint: &'a str, components: &[ComponentSpec]) -> Resu
     }
 }
 
+/// The name every FMU of the project gives its rotor-speed input (SPEC 2).
+const SPEED_INPUT: &str = "Omega";
+
 fn value_fits(v: &Variable, value: &toml::Value) -> bool {
     matches!(
         (v.var_type, value),
@@ -415,6 +418,28 @@ pub fn check(description: SystemDescription, file: &Path) -> Result<CheckedSyste
                 keep_fmu_start.len(),
                 keep_fmu_start.join(", ")
             ));
+        }
+    }
+
+    // The rotor speed is one physical quantity. Every unconnected `Omega` input (the rotor's, a
+    // contact FMU's, a scheduled controller's) must start at the same value, and the warning
+    // names them all: a master that changes one must change every one (docs/SYSTEMS.md).
+    let mut speeds = Vec::new();
+    for (index, c) in description.components.iter().enumerate() {
+        let Some(v) = fmus[index].variable(SPEED_INPUT) else { continue };
+        if v.causality != "input" || driver_of_input.contains_key(&(index, SPEED_INPUT.to_string())) {
+            continue;
+        }
+        let given = c.start.iter().find(|(n, _)| n == SPEED_INPUT).and_then(|(_, value)| value.as_float().or(value.as_integer().map(|i| i as f64)));
+        let start = given.or_else(|| v.start.as_deref().and_then(|s| s.parse::<f64>().ok()));
+        speeds.push((c.name.clone(), start));
+    }
+    if speeds.len() > 1 {
+        let list = speeds.iter().map(|(name, start)| format!("{name}.{SPEED_INPUT} = {}", start.map_or("(no start value)".to_string(), |x| x.to_string()))).collect::<Vec<_>>().join(", ");
+        if speeds.windows(2).any(|w| w[0].1 != w[1].1) {
+            errors.push(format!("{at}: the rotor speed is set in {} places with different start values ({list}); it is one speed: give them the same value", speeds.len()));
+        } else {
+            warnings.push(format!("{at}: the rotor speed is set in {} places ({list}): a master that changes it must change every one", speeds.len()));
         }
     }
 

@@ -248,6 +248,33 @@ fn an_unconnected_input_without_any_start_value_is_refused() {
     assert!(ssd.contains(r#"<ssv:Parameter name="speed"><ssv:Real value="3.0"/></ssv:Parameter>"#), "{ssd}");
 }
 
+/// The rotor speed is one quantity: unconnected `Omega` inputs of two components (a rotor and a
+/// scheduled controller, say) with different start values are refused, naming both; with the
+/// same value the export warns that a master must change them together.
+#[test]
+fn a_speed_set_twice_must_agree() {
+    let speed_fmu = |dir: &Path, name: &str| write_fmu(&dir.join(format!("fmus/{name}.fmu")), name, &[("Omega", "input", None, Some("0"))]);
+    let description = |rotor: f64, controller: Option<f64>| {
+        let controller = controller.map(|w| format!("start = {{ Omega = {w:?} }}\n")).unwrap_or_default();
+        format!("{}\n[[components]]\nname = \"spin\"\nfmu = \"fmus/spin.fmu\"\nstart = {{ Omega = {rotor:?} }}\n\n[[components]]\nname = \"lpv\"\nfmu = \"fmus/sched.fmu\"\n{controller}", with_connections(GOOD_CONNECTIONS))
+    };
+    for (test, rotor, controller, refused) in [("speed-differ", 151.0, Some(0.0), true), ("speed-default", 151.0, None, true), ("speed-agree", 151.0, Some(151.0), false)] {
+        let (dir, file) = setup(test, &description(rotor, controller));
+        speed_fmu(&dir, "spin");
+        speed_fmu(&dir, "sched");
+        let out = dir.join("out.ssp");
+        let output = Command::new(env!("CARGO_BIN_EXE_rotorfmu")).args(["system", file.to_str().unwrap(), "-o", out.to_str().unwrap()]).output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        if refused {
+            // The controller left at its FMU's start value 0 is the case that matters most.
+            assert_refused(&output, &file, &out, "the rotor speed is set in 2 places with different start values", &["spin.Omega = 151", "lpv.Omega = 0"]);
+        } else {
+            assert!(output.status.success(), "{stderr}");
+            assert!(stderr.contains("the rotor speed is set in 2 places (spin.Omega = 151, lpv.Omega = 151): a master that changes it must change every one"), "{stderr}");
+        }
+    }
+}
+
 #[test]
 fn a_start_value_for_an_unknown_or_connected_variable_is_refused() {
     let (output, file, out) = run_system("start-unknown", &with_connections(GOOD_CONNECTIONS).replace("i_g = 0.0", "i_gg = 0.0"));
