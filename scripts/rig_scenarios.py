@@ -654,5 +654,221 @@ def pd_loop_response(freqs_hz, speed, source, targets, step=1e-4, sampled=True):
     return {t: sum(H[(t, c)] * forces[:, i] for i, c in enumerate(magnets)) + H[(t, source)] for t in targets}
 
 
+
+# --- The linear synchronous response of the rig under any sampled LTI controller law ---
+# The same loop as pd_loop_response, with the controller a 4 x 4 transfer matrix instead of one
+# scalar per axis: the H-infinity and LPV designs couple the axes and the bearings, so the loop
+# is closed on the real (z, y) coordinates of both magnets. The free rotor is axisymmetric, so
+# its receptance from a y force is that from a z force turned by 90 deg: the block (target <-
+# source) is [[H_zz, -H_yz], [H_yz, H_zz]]. The controller reads each sensor in its measurement
+# axes, u = R(a_s) (r_z, r_y), and drives bearing-axis currents, which the bearing turns back,
+# F = LP(s) (k_s r + k_i R(a_b)^T i) (docs/CONTROLLER.md "Signals", docs/AMB.md; R(a) =
+# [[cos a, sin a], [-sin a, cos a]]). The sampled law x_{k+1} = Phi x_k + Gamma u_k,
+# i_k = C x_k + D u_k has the frequency response K(z) = C (z I - Phi)^-1 Gamma + D,
+# z = e^{s T_s}, held between samples and over the co-simulation steps as in pd_loop_response.
+CONTROLLER_INSTANCES = ("pd", "hinf", "lpv")
+
+
+@dataclass
+class SampledLaw:
+    """A controller's difference equation at one speed (what the controller FMU runs there)."""
+
+    phi: np.ndarray
+    gamma: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+    period: float  # [s] the sample period T_s
+    sensor_angles: tuple  # axis_angle of each sensor [rad], in input order
+    sensors: tuple  # sensor station names, in input order
+    actuators: tuple  # actuator (bearing) names, in output order
+
+    def frequency_response(self, freqs_hz):
+        """K(e^{j w T_s}) at each frequency: array (n, outputs, inputs)."""
+        z = np.exp(2j * math.pi * np.atleast_1d(np.asarray(freqs_hz, dtype=float)) * self.period)
+        eye = np.eye(self.phi.shape[0])
+        return np.stack([self.c @ np.linalg.solve(zk * eye - self.phi, self.gamma) + self.d for zk in z])
+
+
+def controller_description_in_ssp(ssp_path):
+    """The controller description packed in the SSP's controller FMU (resources/description.toml),
+    the very file the FMU runs: (instance name, parsed toml)."""
+    import xml.etree.ElementTree as ET
+
+    with zipfile.ZipFile(ssp_path) as archive:
+        ssd = ET.fromstring(archive.read("SystemStructure.ssd"))
+        for component in (c for c in ssd.iter() if c.tag.rsplit("}", 1)[-1] == "Component"):
+            if component.get("name") in CONTROLLER_INSTANCES:
+                with zipfile.ZipFile(io.BytesIO(archive.read(component.get("source")))) as fmu:
+                    return component.get("name"), tomllib.loads(fmu.read("resources/description.toml").decode())
+    raise ValueError(f"{ssp_path}: no controller component named one of {CONTROLLER_INSTANCES}")
+
+
+def _zoh(a, b, period):
+    """Zero-order-hold discretisation (Phi, Gamma) = (e^{A T}, int_0^T e^{A t} dt B), from the
+    exponential of the augmented matrix [[A, B], [0, 0]] T."""
+    from scipy.linalg import expm
+
+    n, m = a.shape[0], b.shape[1]
+    augmented = np.zeros((n + m, n + m))
+    augmented[:n, :n], augmented[:n, n:] = a, b
+    exponential = expm(augmented * period)
+    return exponential[:n, :n], exponential[:n, n:]
+
+
+def _lti_matrices(where, table, inputs, outputs):
+    a, b, c, d = (np.array(table[k], dtype=float) for k in "ABCD")
+    n = a.shape[0]
+    if a.shape != (n, n) or b.shape != (n, inputs) or c.shape != (outputs, n) or d.shape != (outputs, inputs):
+        raise ValueError(f"{where}: A, B, C, D of shapes {a.shape}, {b.shape}, {c.shape}, {d.shape}; expected "
+                         f"({n}, {n}), ({n}, {inputs}), ({outputs}, {n}), ({outputs}, {inputs})")
+    return a, b, c, d
+
+
+def sampled_law(description, omega, where="controller description"):
+    """The sampled law of a controller description (parsed toml) at the speed `omega` [rad/s], as
+    rotorsim::controller::Controller::sampled_law_at forms it: [[model.pd]] by backward Euler (the
+    derivative filter's state x_{k-1}: Phi = a, Gamma = 1 - a, C = k_d a / tau, D = -(k_p + k_d a /
+    tau), a = tau / (tau + T_s), per axis; docs/CONTROLLER.md), [model.state_space] (continuous) by
+    zero-order hold, [model.lpv] as the convex combination (3.41) of the zero-order-hold discretised
+    vertices at `omega`, weight (omega - Omega_i) / (Omega_{i+1} - Omega_i) on the upper
+    neighbour, clamped outside the vertex speeds."""
+    model = description["model"]
+    if "sample_rate" not in model:
+        raise ValueError(f"{where}: no model.sample_rate; the linear reference is for sampled laws")
+    period = 1.0 / float(model["sample_rate"])
+    sensors = tuple(s["name"] for s in model["sensors"])
+    angles = tuple(float(s.get("axis_angle", -math.pi / 4)) for s in model["sensors"])
+    actuators = tuple(a["name"] for a in model["actuators"])
+    inputs, outputs = 2 * len(sensors), 2 * len(actuators)
+    if any(model.get(k) for k in ("recovery",)) or any(a.get("output", "current") != "current" for a in model["actuators"]):
+        raise ValueError(f"{where}: contact recovery or force outputs are not part of the linear reference")
+    if "pd" in model:
+        order = outputs
+        phi, gamma, c, d = np.zeros((order, order)), np.zeros((order, inputs)), np.zeros((outputs, order)), np.zeros((outputs, inputs))
+        for law in model["pd"]:
+            if float(law.get("k_i", 0.0)) != 0.0:
+                raise ValueError(f"{where}: a PD law with an integrator (k_i = {law['k_i']}) is not part of the linear reference")
+            actuator, sensor = actuators.index(law["actuator"]), sensors.index(law["sensor"])
+            a = law["tau"] / (law["tau"] + period)
+            for axis in range(2):
+                x, r = 2 * actuator + axis, 2 * sensor + axis
+                phi[x, x], gamma[x, r] = a, 1 - a
+                c[x, x], d[x, r] = law["k_d"] * a / law["tau"], -(law["k_p"] + law["k_d"] * a / law["tau"])
+        return SampledLaw(phi, gamma, c, d, period, angles, sensors, actuators)
+    if "state_space" in model:
+        table = model["state_space"]
+        a, b, c, d = _lti_matrices(f"{where}: model.state_space", table, inputs, outputs)
+        if table.get("domain", "continuous") == "discrete":
+            return SampledLaw(a, b, c, d, period, angles, sensors, actuators)
+        phi, gamma = _zoh(a, b, period)
+        return SampledLaw(phi, gamma, c, d, period, angles, sensors, actuators)
+    if "lpv" in model:
+        speeds = [float(v) for v in model["lpv"]["speeds"]]
+        vertices = model["lpv"]["vertices"]
+        if len(speeds) != len(vertices) or speeds != sorted(speeds):
+            raise ValueError(f"{where}: model.lpv.speeds {speeds} must rise and name each of the {len(vertices)} vertices")
+        i = max(0, min(int(np.searchsorted(speeds, omega, side="right")) - 1, len(speeds) - 2))
+        weight = min(1.0, max(0.0, (omega - speeds[i]) / (speeds[i + 1] - speeds[i]))) if len(speeds) > 1 else 0.0
+        laws = []
+        for k in (i, min(i + 1, len(speeds) - 1)):
+            a, b, c, d = _lti_matrices(f"{where}: model.lpv.vertices[{k}]", vertices[k], inputs, outputs)
+            phi, gamma = _zoh(a, b, period)
+            laws.append((phi, gamma, c, d))
+        mixed = [(1 - weight) * p + weight * q for p, q in zip(*laws)]
+        return SampledLaw(*mixed, period, angles, sensors, actuators)
+    raise ValueError(f"{where}: no controller law (model.pd, model.state_space or model.lpv)")
+
+
+def receptance_blocks(sources, targets, speed, freqs_hz, rotor=RIG_ROTOR_DESCRIPTION):
+    """{(target, source): (H_zz, H_yz)} [m/N] at each frequency from `rotorfmu frf`: the z and y
+    response to a z force (receptances() combines them into the forward receptance)."""
+    import subprocess
+    import tempfile
+
+    freqs_hz = np.atleast_1d(np.asarray(freqs_hz, dtype=float))
+    if len(freqs_hz) > 1 and not np.allclose(np.diff(freqs_hz), freqs_hz[1] - freqs_hz[0], rtol=1e-9, atol=0):
+        raise ValueError("receptance_blocks: the frequencies must form an even grid")
+    grid = f"{float(freqs_hz[0])!r}:{float(freqs_hz[-1])!r}:{len(freqs_hz)}"
+    result = {}
+    with tempfile.TemporaryDirectory() as folder:
+        jobs = [((target, source), Path(folder) / f"{source}-{target}.csv") for source in sources for target in targets]
+        for i in range(0, len(jobs), 2):
+            running = []
+            for key, path in jobs[i:i + 2]:
+                command = [str(ROTORFMU), "frf", str(rotor), "--from", key[1], "--to", key[0], "--speed", repr(float(speed)),
+                           "--freqs", grid, "--csv", str(path)]
+                running.append((key, path, subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)))
+            for key, path, process in running:
+                _, error = process.communicate()
+                if process.returncode != 0:
+                    raise RuntimeError(f"rotorfmu frf {key[1]} -> {key[0]} failed: {error.strip()}")
+                data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+                result[key] = (data[:, 1] + 1j * data[:, 2], data[:, 3] + 1j * data[:, 4])
+    return result
+
+
+def _axis_rotation(angles):
+    """Block-diagonal R(a) per station: station (z, y) -> measurement or bearing axes."""
+    out = np.zeros((2 * len(angles), 2 * len(angles)))
+    for k, a in enumerate(angles):
+        out[2 * k:2 * k + 2, 2 * k:2 * k + 2] = [[math.cos(a), math.sin(a)], [-math.sin(a), math.cos(a)]]
+    return out
+
+
+def law_loop_response(freqs_hz, speed, source, targets, law, step=1e-4, bearing_angle=None):
+    """Phasors (p_z, p_y) [m/N] at each target station of the linear loop closed with the sampled
+    controller law `law` (SampledLaw), for a forward-rotating unit force at `source`,
+    f_z = cos(w t), f_y = sin(w t) (the phasor (1, -j)), at each frequency: {target: (p_z, p_y)},
+    the displacement r_z = Re(p_z e^{j w t}). For a law that is isotropic (PD), p_y = -j p_z and
+    p_z is pd_loop_response's forward receptance."""
+    k_i, k_s, omega_cut = bearing_constants()
+    if bearing_angle is None:
+        bearing_angle = float(_read_toml(ROOT / "configs" / "thesis-amb.toml")["parameters"]["axis_angle"])
+    magnets = list(law.actuators)
+    sensors = list(law.sensors)
+    if sorted(magnets) != sorted(b for b, _ in BEARINGS):
+        raise ValueError(f"law_loop_response: the law drives {magnets}; the rig's bearings are {[b for b, _ in BEARINGS]}")
+    stations = sorted(set(targets) | set(magnets) | set(sensors))
+    H = receptance_blocks(sorted(set(magnets) | {source}), stations, speed, freqs_hz)
+    freqs_hz = np.atleast_1d(np.asarray(freqs_hz, dtype=float))
+    s = 2j * math.pi * freqs_hz
+    n = len(freqs_hz)
+
+    def block(target, origin):  # (n, 2, 2): (z, y) at target <- (z, y) force at origin
+        zz, yz = H[(target, origin)]
+        return np.stack([np.stack([zz, -yz], -1), np.stack([yz, zz], -1)], -2)
+
+    def blocks(rows, columns):
+        return np.concatenate([np.concatenate([block(r, c) for c in columns], -1) for r in rows], -2)
+
+    unit_force = np.array([1.0, -1j])
+    Hb, Hs = blocks(magnets, magnets), blocks(sensors, magnets)
+    hb, hs = blocks(magnets, [source]) @ unit_force, blocks(sensors, [source]) @ unit_force
+    period = law.period
+    z_inv = np.exp(-s * period)
+    hold = np.where(s == 0, 1.0, (1 - z_inv) / np.where(s == 0, 1.0, s * period))
+    low_pass = omega_cut / (s + omega_cut)
+    bearing_delay = np.exp(-s * step)
+    sensor_rotation, bearing_rotation = _axis_rotation(law.sensor_angles), _axis_rotation([bearing_angle] * len(magnets))
+    K = law.frequency_response(freqs_hz) * (hold * np.exp(-s * step / 2))[:, None, None]
+    control = (low_pass * bearing_delay * k_i)[:, None, None] * (bearing_rotation.T @ K @ sensor_rotation)
+    g_stiffness = (low_pass * bearing_delay * k_s)[:, None, None]
+    system = np.eye(2 * len(magnets)) - g_stiffness * Hb - control @ Hs
+    forces = np.linalg.solve(system, (g_stiffness[..., 0] * hb + (control @ hs[..., None])[..., 0])[..., None])[..., 0]
+    out = {}
+    for t in targets:
+        p = (blocks([t], magnets) @ forces[..., None])[..., 0] + blocks([t], [source]) @ unit_force
+        out[t] = (p[:, 0], p[:, 1])
+    return out
+
+
+def mean_orbit_radius(p_z, p_y, samples=360):
+    """Mean over a revolution of the radius of the orbit r = Re((p_z, p_y) e^{j w t}) (an ellipse;
+    a circle of radius |p_z| when p_y = -j p_z)."""
+    phase = np.exp(2j * math.pi * np.arange(samples) / samples)
+    p_z, p_y = np.atleast_1d(p_z), np.atleast_1d(p_y)
+    return np.hypot((p_z[:, None] * phase).real, (p_y[:, None] * phase).real).mean(axis=1)
+
+
 if __name__ == "__main__":
     sys.exit(main())

@@ -273,6 +273,106 @@ def test_pd_runup_follows_the_linear_synchronous_response():
     assert 120 < runup.peak(speeds, linear["nde"])[0] * 2 * math.pi < 135
 
 
+def test_lpv_runup_is_stable_over_the_whole_range_and_follows_its_linear_loop():
+    # The gain-scheduled design (thesis 3.7.2), its controller scheduled on the ramp's speed at
+    # every step, over the whole 2-30 Hz range at 4 Hz/s: four times the scenario's rate, a harder
+    # test of a time-varying speed, for which the design holds no certificate (no common Lyapunov
+    # matrix). A tenth of the 200 g cm: with the full unbalance the run reaches the auxiliary
+    # bearing at 22.7 Hz and the air gap at 23.3 Hz, on the loop's 25 Hz bending pair (decay
+    # -2.2 1/s; docs/SCENARIOS.md), which the co-simulation and the linear loop agree on.
+    unbalance = runup.UNBALANCE_KG_M / 10
+    run = runup.run_runup(SSP / "rig_lpv.ssp", start_hz=2.0, stop_hz=30.0, duration=7.0, unbalance=unbalance, progress=False)
+    assert run.status == "ok", run.reason
+    assert run.speed[-1] > 2 * math.pi * 29.9
+    assert not (run.contact_force > 0).any()
+    # Bounded: at most 0.4 of the clearance at node 15 (measured 0.28 at 2 Hz/s) and 0.05 of the air gap at the magnet.
+    assert run.radius("nde").max() < 0.4 * rig_scenarios.AUX_CLEARANCE
+    assert run.radius("amb_nde").max() < 0.05 * rig_scenarios.AIR_GAP
+    # Away from the bending pair's resonance (22-28 Hz: its 0.45 s decay time is not short against
+    # the ramp) the orbit is the linear loop's synchronous response with the LPV law at each speed.
+    # Measured at 1 Hz/s (the scenario): within 0.5 % from 3 to 20.5 Hz and from 27.5 Hz up, 2.3 %
+    # at 22 Hz (the PD run-up: 0.4 % below 12 Hz, 6 % at its resonance). At 4 Hz/s the ramp's lag
+    # and, at 4 Hz, the start-up transient add to it: measured 1.7 % at 4 Hz, 1.2 % at 19 Hz, below
+    # 0.8 % between; bound 3 %.
+    speeds = np.array([4.0, 7.0, 10.0, 13.0, 16.0, 19.0])
+    linear = runup.system_linear_amplitudes("rig_lpv", speeds, unbalance)
+    for station in runup.REPORTED_STATIONS:
+        np.testing.assert_allclose(run.amplitude(station, speeds), linear[station], rtol=0.03, err_msg=station)
+
+
+def test_lti_runup_leaves_the_air_gap_outside_its_stable_band():
+    # The hard LTI design for 151 rad/s is stable on the linear 40-mode model only in 111-193 rad/s
+    # (stability_onset in docs/rig-hinf-hard.json). From 2 Hz (the thesis's start) it leaves the
+    # air gap within a second, far below the band's lower edge.
+    import json
+
+    band = json.loads((ROOT / "docs" / "rig-hinf-hard.json").read_text())["stability_onset"]
+    low, high = band["below_design_speed_rad_s"], band["above_design_speed_rad_s"]
+    from_rest = runup.run_runup(SSP / "rig_hinf_hard.ssp", start_hz=2.0, stop_hz=30.0, duration=28.0, progress=False)
+    assert from_rest.status == "unstable" and from_rest.time[-1] < 2.0
+    assert from_rest.speed[-1] < low
+    # From inside the band (28 Hz = 176 rad/s) up through its upper edge at 2 Hz/s, with 2 g cm
+    # (the 25 Hz pair, almost undamped at 151 rad/s, makes 20 g cm reach the auxiliary bearing
+    # on the way through its resonance from 20 Hz): it runs past the linear model's onset, then
+    # the growing oscillation at the bending pair's frequency, not the synchronous one, takes the
+    # rotor to its auxiliary bearing and the air gap (measured: stopped at 249 rad/s, 25 Hz).
+    run = runup.run_runup(SSP / "rig_hinf_hard.ssp", start_hz=28.0, stop_hz=40.0, duration=6.0, unbalance=2e-5, progress=False)
+    assert run.status == "unstable", "the LTI design stayed stable up to 40 Hz"
+    assert high < run.speed[-1] < 2 * math.pi * 40
+    touching = run.contact_force > 0
+    assert not touching[run.speed < high].any()
+    first = int(np.argmax(touching)) if touching.any() else len(run.time)
+    window = slice(max(0, first - 8000), first)  # 0.8 s before the first contact (or the stop)
+    signal = run.values[window, rig_scenarios.COLUMNS.index("amb_nde.rz")]
+    spectrum = np.abs(np.fft.rfft((signal - signal.mean()) * np.hanning(len(signal))))
+    freqs = np.fft.rfftfreq(len(signal), run.time[1] - run.time[0])
+    dominant = freqs[np.argmax(spectrum[3:]) + 3]
+    # The least damped closed-loop pair of the design: -0.60 +- 156.5j 1/s (24.9 Hz) at 151 rad/s
+    # (docs/CONTROL.md); +-2 Hz for its drift with speed and the 1.25 Hz resolution of 0.8 s.
+    assert 22.9 < dominant < 26.9, dominant
+    assert run.speed[first - 1] / (2 * math.pi) > dominant + 8  # far from the synchronous frequency
+
+
+def test_the_general_sampled_law_loop_is_the_pd_loop_for_the_pd_law():
+    """law_loop_response with the PD description's sampled law (rig_scenarios.sampled_law, the
+    backward-Euler filter as a 4 x 4 state space, both planes and both bearings closed at once)
+    reproduces pd_loop_response's scalar forward receptance, and the orbit is the circle p_y =
+    -j p_z (an isotropic law): to rounding (measured 1e-15; bound 1e-11 of the response)."""
+    law = rig_scenarios.sampled_law(rig_scenarios._read_toml(rig_scenarios.PD_DESCRIPTION), 130.0)
+    freqs = np.array([5.0, 77.5, 150.0])  # an even grid (`rotorfmu frf`)
+    for speed in (60.0, 130.0):
+        general = rig_scenarios.law_loop_response(freqs, speed, "disk4", ["s11", "nde"], law)
+        scalar = rig_scenarios.pd_loop_response(freqs, speed, "disk4", ["s11", "nde"])
+        for station in ("s11", "nde"):
+            p_z, p_y = general[station]
+            np.testing.assert_allclose(p_z, scalar[station], rtol=1e-11, err_msg=station)
+            np.testing.assert_allclose(p_y, -1j * scalar[station], rtol=1e-11, err_msg=station)
+            np.testing.assert_allclose(rig_scenarios.mean_orbit_radius(p_z, p_y), np.abs(scalar[station]), rtol=1e-11)
+
+
+def test_the_lpv_law_is_its_vertex_at_the_vertex_speeds_and_their_combination_between():
+    """sampled_law of the LPV description packed in rig_lpv.ssp: at 0 and 628 rad/s the zero-order
+    hold of that vertex (Phi = e^{A T_s}, checked against the series sum_k (A T)^k / k! to 1e-12);
+    halfway the mean of the two (3.41), clamped beyond the range."""
+    _, description = rig_scenarios.controller_description_in_ssp(SSP / "rig_lpv.ssp")
+    vertices = description["model"]["lpv"]["vertices"]
+    period = 1.0 / description["model"]["sample_rate"]
+    low, high = rig_scenarios.sampled_law(description, 0.0), rig_scenarios.sampled_law(description, 628.0)
+    a = np.array(vertices[0]["A"]) * period
+    series, term = np.eye(len(a)), np.eye(len(a))
+    for k in range(1, 30):
+        term = term @ a / k
+        series = series + term
+    np.testing.assert_allclose(low.phi, series, atol=1e-12 * np.abs(series).max())
+    np.testing.assert_array_equal(low.c, np.array(vertices[0]["C"]))
+    np.testing.assert_array_equal(high.d, np.array(vertices[1]["D"]))
+    middle = rig_scenarios.sampled_law(description, 314.0)
+    for name in ("phi", "gamma", "c", "d"):
+        np.testing.assert_allclose(getattr(middle, name), 0.5 * (getattr(low, name) + getattr(high, name)), rtol=0, atol=1e-12 *
+                                   np.abs(getattr(low, name)).max())
+    np.testing.assert_array_equal(rig_scenarios.sampled_law(description, 700.0).phi, high.phi)
+
+
 def test_runup_script_writes_its_table_and_plot(tmp_path):
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "scenario_runup.py"), "--start-hz", "20", "--stop-hz", "22",
                            "--duration", "0.5", "--grid-hz", "1", "--out", str(tmp_path), "--no-progress"],
@@ -280,6 +380,16 @@ def test_runup_script_writes_its_table_and_plot(tmp_path):
     assert "peak" in done.stdout
     header = (tmp_path / "runup.csv").read_text().splitlines()[0]
     assert "nde_sim_um" in header and "nde_linear_um" in header
+    assert (tmp_path / "runup.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_runup_script_runs_several_systems_into_one_table(tmp_path):
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "scenario_runup.py"), "--systems", "rig_pd,rig_lpv",
+                           "--start-hz", "20", "--stop-hz", "22", "--duration", "0.5", "--grid-hz", "1", "--unbalance-gcm", "20",
+                           "--out", str(tmp_path), "--no-progress"], capture_output=True, text=True, timeout=300, check=True)
+    assert "rig_pd:" in done.stdout and "rig_lpv:" in done.stdout
+    lines = (tmp_path / "runup.csv").read_text().splitlines()
+    assert lines[0].startswith("system,speed_hz") and {line.split(",")[0] for line in lines[1:]} == {"rig_pd", "rig_lpv"}
     assert (tmp_path / "runup.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
