@@ -158,6 +158,24 @@ def grid(start_hz, stop_hz, step_hz):
     return np.arange(first, stop_hz - BIN_HZ / 2 + 1e-9, step_hz)
 
 
+# The linear model's stable band of an LTI design (its design report, `stability_onset`); outside
+# it the linear loop has no steady synchronous response to compare with (NaN in the table).
+STABLE_BAND_REPORTS = {"rig_hinf_hard": rig_scenarios.ROOT / "docs" / "rig-hinf-hard.json"}
+
+
+def mask_outside_stable_band(system, speeds_hz, linear):
+    """NaN in `linear` at the speeds outside the system's linear stable band (LTI designs only)."""
+    report = STABLE_BAND_REPORTS.get(Path(str(system)).stem)
+    if report is None:
+        return linear
+    import json
+
+    band = json.loads(report.read_text())["stability_onset"]
+    omega = 2 * math.pi * np.asarray(speeds_hz)
+    outside = (omega < band["below_design_speed_rad_s"]) | (omega > band["above_design_speed_rad_s"])
+    return {s: np.where(outside, np.nan, a) for s, a in linear.items()}
+
+
 def compare(run, speeds_hz, linear, system=None):
     rows = []
     for i, f in enumerate(speeds_hz):
@@ -187,6 +205,8 @@ def plot_systems(results, path):
         reached = max((np.nanmax(run.radius(station)) for run, _, _ in results if len(run.time)), default=0.0)
         if station == rig_scenarios.AUX_BEARING and reached > 0.4 * rig_scenarios.AUX_CLEARANCE:  # else it flattens the curves
             ax.axhline(rig_scenarios.AUX_CLEARANCE * 1e6, color="r", ls=":", lw=0.8, label="auxiliary-bearing clearance")
+        if any(run.status != "ok" for run, _, _ in results):
+            ax.set_yscale("log")  # a diverging run spans decades
         ax.set_xlabel("Omega [rad/s]")
         ax.set_ylabel("orbit radius [um]")
         unbalance_gcm = results[0][0].eccentricity * rig_scenarios.disk_mass(rig_scenarios.MASS_LOSS_DISK) * 1e5
@@ -277,7 +297,7 @@ def main(argv=None):
             if len(speeds) == 0:
                 results.append((run, speeds, {s: np.zeros(0) for s in REPORTED_STATIONS}))
                 continue
-        linear = system_linear_amplitudes(system, speeds, unbalance)
+        linear = mask_outside_stable_band(system, speeds, system_linear_amplitudes(system, speeds, unbalance))
         rows += compare(run, speeds, linear, system if args.systems else None)
         results.append((run, speeds, linear))
         print(f"{run.system}: {run.time[-1] if len(run.time) else 0:g} s simulated in {run.wall_seconds:.1f} s wall clock; "
@@ -285,7 +305,7 @@ def main(argv=None):
         for s in linear:
             sim_f, sim_a = simulated_peak(run, s)
             lin_f, lin_a = peak(speeds, linear[s])
-            worst = max(abs(float(r[f"{s}_deviation"])) for r in rows if r.get("system", system) == system)
+            worst = np.nanmax([abs(float(r[f"{s}_deviation"])) for r in rows if r.get("system", system) == system] + [np.nan])
             print(f"  {s:>7}: peak {sim_a * 1e6:.1f} um at {sim_f * 2 * math.pi:.1f} rad/s (linear loop {lin_a * 1e6:.1f} um at "
                   f"{lin_f * 2 * math.pi:.1f} rad/s); largest deviation from the linear loop {worst:.1%}")
     if rows:
