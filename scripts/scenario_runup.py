@@ -27,7 +27,8 @@ vertices at that speed), read from the description inside the SSP's controller F
 orbit is an ellipse and the amplitude its mean radius over a revolution.
 
     .venv/bin/python scripts/scenario_runup.py [--system rig_pd] [--systems rig_pd,rig_lpv]
-        [--start-hz 2] [--stop-hz 30] [--duration 28] [--grid-hz 0.5] [--out target/scenario-runup]
+        [--start-hz 2] [--stop-hz 30] [--duration 28] [--unbalance-gcm 200] [--grid-hz 0.5]
+        [--out target/scenario-runup]
 
 Writes runup.csv (per grid speed: simulated and linear orbit radius at s11, amb_nde and the
 non-driven end nde; with --systems one block of rows per system, a `system` column first),
@@ -207,6 +208,7 @@ def plot_systems(results, path):
             ax.axhline(rig_scenarios.AUX_CLEARANCE * 1e6, color="r", ls=":", lw=0.8, label="auxiliary-bearing clearance")
         if any(run.status != "ok" for run, _, _ in results):
             ax.set_yscale("log")  # a diverging run spans decades
+            ax.set_ylim(bottom=0.1)  # [um] below it only the unbalance's first revolutions
         ax.set_xlabel("Omega [rad/s]")
         ax.set_ylabel("orbit radius [um]")
         unbalance_gcm = results[0][0].eccentricity * rig_scenarios.disk_mass(rig_scenarios.MASS_LOSS_DISK) * 1e5
