@@ -4,5 +4,6 @@
 //! Design time only: this crate links BLAS/LAPACK and is never a dependency of an FMU; the
 //! controller FMU interpolates the vertex controllers it writes.
 
+pub mod cqlf;
 pub mod lpv;
 pub mod sdp;

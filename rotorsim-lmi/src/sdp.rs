@@ -9,11 +9,15 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use faer::Mat;
 
-/// One LMI `M0 + sum_k x_k M_k >= 0`.
+/// One LMI `M0 + sum_k x_k M_k >= 0`, each `M_k` as its nonzero entries of `svec(M_k)`.
 struct Lmi {
     constant: Mat<f64>,
-    terms: Vec<(usize, Mat<f64>)>,
+    terms: Vec<(usize, Vec<(usize, f64)>)>,
 }
+
+/// A sparse symmetric matrix by its upper triangle: `(i, j, value)` with `i <= j` stands for
+/// the entries `(i, j)` and `(j, i)`. Repeated positions add up.
+pub type SparseSymmetric = Vec<(usize, usize, f64)>;
 
 /// Variables, cost and LMIs of one semidefinite program.
 #[derive(Default)]
@@ -89,6 +93,39 @@ impl Sdp {
     /// Adds `constant + sum x_k M_k >= 0`; terms with the same variable add up.
     pub fn add_lmi(&mut self, constant: Mat<f64>, terms: Vec<(usize, Mat<f64>)>) {
         debug_assert!(terms.iter().all(|(k, m)| *k < self.variables && m.nrows() == constant.nrows()));
+        let terms = terms.into_iter().map(|(k, m)| (k, svec(&m).into_iter().enumerate().filter(|(_, v)| *v != 0.0).collect())).collect();
+        self.lmis.push(Lmi { constant, terms });
+    }
+
+    /// [`Sdp::add_lmi`] with sparse coefficient matrices: for LMIs in a matrix variable of
+    /// order `n` (a Lyapunov inequality has `n^2 / 2` terms of `4 n` nonzeros each), dense
+    /// terms would take `n^4 / 2` numbers.
+    pub fn add_lmi_sparse(&mut self, constant: Mat<f64>, terms: Vec<(usize, SparseSymmetric)>) {
+        let sqrt2 = std::f64::consts::SQRT_2;
+        let n = constant.nrows();
+        let terms = terms
+            .into_iter()
+            .map(|(k, entries)| {
+                debug_assert!(k < self.variables);
+                let mut out: Vec<(usize, f64)> = entries
+                    .into_iter()
+                    .map(|(i, j, v)| {
+                        debug_assert!(i <= j && j < n, "({i}, {j}) not in the upper triangle of order {n}");
+                        (j * (j + 1) / 2 + i, if i == j { v } else { sqrt2 * v })
+                    })
+                    .collect();
+                out.sort_by_key(|e| e.0);
+                out.dedup_by(|later, first| {
+                    if later.0 == first.0 {
+                        first.1 += later.1;
+                        true
+                    } else {
+                        false
+                    }
+                });
+                (k, out)
+            })
+            .collect();
         self.lmis.push(Lmi { constant, terms });
     }
 
@@ -100,8 +137,8 @@ impl Sdp {
             let n = lmi.constant.nrows();
             let offset = b.len();
             b.extend(svec(&lmi.constant));
-            for (k, m) in &lmi.terms {
-                for (r, v) in svec(m).into_iter().enumerate() {
+            for (k, entries) in &lmi.terms {
+                for &(r, v) in entries {
                     if v != 0.0 {
                         rows.push(offset + r);
                         cols.push(*k);

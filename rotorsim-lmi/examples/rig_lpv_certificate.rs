@@ -1,0 +1,78 @@
+//! Is there a common quadratic Lyapunov function for the two vertex closed loops of the rig's
+//! scheduled LPV controller (configs/rig-lpv-hard.toml, 0 and 628 rad/s)? With one, the loop is
+//! stable for any speed variation, however fast (thesis 3.49); without, only for frozen or
+//! slowly varying speed. The closed loops as `rotorfmu design lpv` builds the design model.
+//! `cargo run --release -p rotorsim-lmi --example rig_lpv_certificate -- [augmented]`
+use faer::Mat;
+use rotorsim::control::amb_design::plant_with_modes;
+use rotorsim::control::amb_plant::{augmented_plant, balancing_scaling, closed_loop, scale_states, AmbPlantSpec, HinfWeights};
+use rotorsim::control::dense::*;
+use rotorsim::control::{lft_lower, StateSpace};
+use rotorsim::controller::{Controller, ControllerConfig};
+use rotorsim::rotor::{RotorConfig, RotorModel};
+use rotorsim_lmi::cqlf::{common_lyapunov_stability, lyapunov_check, negative_real_product_eigenvalues, CommonLyapunovOptions};
+
+const SPEEDS: [f64; 2] = [0.0, 628.0];
+
+fn main() {
+    let augmented = std::env::args().any(|a| a == "augmented");
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/");
+    let model = RotorModel::assemble(&RotorConfig::from_toml(&std::fs::read_to_string(format!("{root}rig.toml")).unwrap()).unwrap()).unwrap();
+    let table: toml::Table = toml::from_str(&std::fs::read_to_string(format!("{root}rig-lpv-hard.toml")).unwrap()).unwrap();
+    let config: ControllerConfig = table["model"].clone().try_into().unwrap();
+    let controllers: Vec<StateSpace> = SPEEDS
+        .iter()
+        .map(|&w| {
+            let k = Controller::continuous_law_at(&config, w).unwrap();
+            StateSpace::new(k.a, k.b, k.c, k.d).unwrap()
+        })
+        .collect();
+    let spec = AmbPlantSpec::thesis_rig(0.002);
+    let loops: Vec<Mat<f64>> = if augmented {
+        let weights = HinfWeights::preset("hard").unwrap();
+        let mut plants: Vec<_> = SPEEDS.iter().map(|&w| augmented_plant(&plant_with_modes(&model, &spec, 18, w).unwrap(), &weights).unwrap()).collect();
+        let scaling = balancing_scaling(&plants[0].sys.a);
+        for p in &mut plants {
+            p.sys = scale_states(&p.sys, &scaling);
+        }
+        plants.iter().zip(&controllers).map(|(p, k)| lft_lower(&p.sys, p.nu, p.ny, k).unwrap().a).collect()
+    } else {
+        SPEEDS.iter().zip(&controllers).map(|(&w, k)| closed_loop(&plant_with_modes(&model, &spec, 18, w).unwrap(), k).unwrap().a).collect()
+    };
+    let n = loops[0].nrows();
+    println!("{} closed loops, order {n} (controller order {})", if augmented { "augmented" } else { "plain" }, controllers[0].order());
+    for (w, a) in SPEEDS.iter().zip(&loops) {
+        println!("  {w:5} rad/s: spectral abscissa {:.4} 1/s, |A| {:.3e}", spectral_abscissa(a).unwrap(), sigma_max(a));
+    }
+    let diff = &loops[1] - &loops[0];
+    let sv: Vec<f64> = diff.singular_values().unwrap();
+    let rank = sv.iter().filter(|&&s| s > 1e-9 * sv[0]).count();
+    println!("  A1 - A0: norm {:.3e}, numerical rank {rank}", sv[0]);
+    for k in 0..=20 {
+        let l = k as f64 / 20.0;
+        let a = &scale(&loops[0], 1.0 - l) + &scale(&loops[1], l);
+        if k % 5 == 0 {
+            println!("  l = {l:.2}: spectral abscissa {:.4}", spectral_abscissa(&a).unwrap());
+        }
+    }
+    let negative = negative_real_product_eigenvalues(&loops[0], &loops[1]).unwrap();
+    println!("real negative eigenvalues of A0 A1 (each excludes a common P): {} {:?}", negative.len(), negative.iter().take(6).collect::<Vec<_>>());
+    let options = CommonLyapunovOptions { verbose: std::env::var("LMI_VERBOSE").is_ok(), decay_steps: std::env::var("DECAY_STEPS").map(|s| s.parse().unwrap()).unwrap_or(4), ..Default::default() };
+    let t0 = std::time::Instant::now();
+    match common_lyapunov_stability(&loops, None, &options) {
+        Ok(found) => {
+            println!("common Lyapunov matrix found: decay rate {:.4} 1/s (time scale {:.3e} rad/s, cond L {:.3e}), {:.1} s", found.decay_rate, found.time_scale, found.candidate_condition, t0.elapsed().as_secs_f64());
+            for (alpha, t_opt, s) in &found.solves {
+                println!("  SDP at alpha {alpha:.4}: {} , {} iterations, {:.1} s, t = {t_opt:.3e}", s.status, s.iterations, s.seconds);
+            }
+            for (w, c) in SPEEDS.iter().zip(&found.checks) {
+                println!("  check at {w} rad/s: largest eigenvalue {:.4e} 1/s, rounding bound {:.3e}, certified {}", c.largest, c.rounding, c.certified());
+            }
+            for (w, a) in SPEEDS.iter().zip(&loops) {
+                let c = lyapunov_check(a, &found.p, 0.0).unwrap();
+                println!("  at decay 0, {w} rad/s: largest {:.4e}, rounding {:.3e}", c.largest, c.rounding);
+            }
+        }
+        Err(e) => println!("no common Lyapunov matrix: {e} ({:.1} s)", t0.elapsed().as_secs_f64()),
+    }
+}
