@@ -10,7 +10,7 @@ use rotorsim::control::dense::*;
 use rotorsim::control::{lft_lower, StateSpace};
 use rotorsim::controller::{Controller, ControllerConfig};
 use rotorsim::rotor::{RotorConfig, RotorModel};
-use rotorsim_lmi::cqlf::{common_lyapunov_stability, lyapunov_check, negative_real_product_eigenvalues, CommonLyapunovOptions};
+use rotorsim_lmi::cqlf::{common_lyapunov_stability, lyapunov_check, negative_real_product_eigenvalues, CommonLyapunovOptions, CqlfSolver};
 
 const SPEEDS: [f64; 2] = [0.0, 628.0];
 
@@ -55,9 +55,33 @@ fn main() {
             println!("  l = {l:.2}: spectral abscissa {:.4}", spectral_abscissa(&a).unwrap());
         }
     }
+    // Coordinates: the loops balanced by one diagonal scaling, then the real modal form of the
+    // centre loop (2x2 blocks [s w; -w s] per complex pair, unit-norm columns), where P = I
+    // gives the centre loop exactly its own decay rate (the slowest mode's -s): the lightly
+    // damped modes are no longer swamped by the 1e5 rad/s poles. COORDS=lyapunov skips this.
+    let modal = std::env::var("COORDS").as_deref() != Ok("lyapunov");
+    let centre = scale(&(&loops[0] + &loops[1]), 0.5);
+    let balancing = rotorsim::control::amb_plant::balancing_scaling(&centre);
+    let d = Mat::<f64>::from_fn(n, n, |r, c| if r == c { balancing[r] } else { 0.0 });
+    let balanced = &(&inv(&d, "the balancing").unwrap() * &centre) * &d;
+    let transform = if modal { &d * &real_modal_basis(&balanced) } else { d.clone() };
+    let transform_inv = inv(&transform, "the modal basis").unwrap();
+    println!("modal coordinates {modal}: cond T {:.3e}", sigma_max(&transform) * sigma_max(&transform_inv));
+    let original = loops.clone();
+    let loops: Vec<Mat<f64>> = loops.iter().map(|a| &(&transform_inv * a) * &transform).collect();
+    if modal {
+        for (w, a) in SPEEDS.iter().zip(&loops) {
+            let c = lyapunov_check(a, &eye(n), 0.0).unwrap();
+            println!("  P = I (modal) at {w} rad/s: largest eigenvalue of A'+A {:.4e}", c.largest);
+        }
+    }
     let negative = negative_real_product_eigenvalues(&loops[0], &loops[1]).unwrap();
     println!("real negative eigenvalues of A0 A1 (each excludes a common P): {} {:?}", negative.len(), negative.iter().take(6).collect::<Vec<_>>());
-    let options = CommonLyapunovOptions { verbose: std::env::var("LMI_VERBOSE").is_ok(), decay_steps: std::env::var("DECAY_STEPS").map(|s| s.parse().unwrap()).unwrap_or(4), ..Default::default() };
+    // Clarabel's dense PSD-cone KKT blocks are too slow at order 84 (3.5 GB, the first
+    // factorisation not done after 6 min); the barrier method is the default here.
+    let solver = if std::env::var("SOLVER").as_deref() == Ok("clarabel") { CqlfSolver::Clarabel } else { CqlfSolver::Barrier { stop_at: f64::INFINITY } };
+    println!("solver {solver:?}");
+    let options = CommonLyapunovOptions { solver, verbose: std::env::var("LMI_VERBOSE").is_ok(), decay_steps: std::env::var("DECAY_STEPS").map(|s| s.parse().unwrap()).unwrap_or(4), ..Default::default() };
     let t0 = std::time::Instant::now();
     match common_lyapunov_stability(&loops, None, &options) {
         Ok(found) => {
@@ -68,11 +92,45 @@ fn main() {
             for (w, c) in SPEEDS.iter().zip(&found.checks) {
                 println!("  check at {w} rad/s: largest eigenvalue {:.4e} 1/s, rounding bound {:.3e}, certified {}", c.largest, c.rounding, c.certified());
             }
-            for (w, a) in SPEEDS.iter().zip(&loops) {
-                let c = lyapunov_check(a, &found.p, 0.0).unwrap();
-                println!("  at decay 0, {w} rad/s: largest {:.4e}, rounding {:.3e}", c.largest, c.rounding);
+            // In the closed loops' own (unbalanced) coordinates: P_orig = T^-T P T^-1.
+            let p_orig = sym(&(&(&t(&transform_inv) * &found.p) * &transform_inv));
+            for (w, a) in SPEEDS.iter().zip(&original) {
+                let c = lyapunov_check(a, &p_orig, found.decay_rate).unwrap();
+                println!("  original coordinates, {w} rad/s, decay {:.4}: largest {:.4e}, rounding {:.3e}, certified {}", found.decay_rate, c.largest, c.rounding, c.certified());
             }
         }
         Err(e) => println!("no common Lyapunov matrix: {e} ({:.1} s)", t0.elapsed().as_secs_f64()),
     }
+}
+
+/// Real modal basis of `a`: for each complex pair `s + i w` with eigenvector `u + i v` the
+/// columns `u, v` (`a [u v] = [u v] [s w; -w s]`), real eigenvectors as they are; each pair
+/// scaled to unit Frobenius norm.
+fn real_modal_basis(a: &Mat<f64>) -> Mat<f64> {
+    let n = a.nrows();
+    let evd = a.eigen().unwrap();
+    let values = evd.S().column_vector();
+    let vectors = evd.U();
+    let scale_all = sigma_max(a);
+    let mut t = zeros(n, n);
+    let mut col = 0;
+    for k in 0..n {
+        let z = values[k];
+        if z.im.abs() <= 1e-12 * scale_all {
+            let norm = (0..n).map(|i| vectors[(i, k)].re.powi(2)).sum::<f64>().sqrt();
+            for i in 0..n {
+                t[(i, col)] = vectors[(i, k)].re / norm;
+            }
+            col += 1;
+        } else if z.im > 0.0 {
+            let norm = (0..n).map(|i| vectors[(i, k)].norm_sqr()).sum::<f64>().sqrt();
+            for i in 0..n {
+                t[(i, col)] = vectors[(i, k)].re / norm;
+                t[(i, col + 1)] = vectors[(i, k)].im / norm;
+            }
+            col += 2;
+        }
+    }
+    assert_eq!(col, n, "eigenvalues not in conjugate pairs");
+    t
 }

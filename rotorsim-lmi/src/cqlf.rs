@@ -30,12 +30,23 @@
 //! [`negative_real_product_eigenvalues`] lists them.
 
 use crate::sdp::{Sdp, SdpSolution, SparseSymmetric};
+use faer::linalg::solvers::DenseSolveCore;
 use faer::Mat;
 use rotorsim::control::dense::*;
 use rotorsim::control::solve_lyapunov;
 
+/// Which solver poses the SDP.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CqlfSolver {
+    /// Clarabel's PSD cone (`sdp.rs`), with the bounds `I <= Q <= kappa I`.
+    Clarabel,
+    /// [`max_common_decay_barrier`], with `trace Q = 1`; stops once `t` exceeds `stop_at`.
+    Barrier { stop_at: f64 },
+}
+
 #[derive(Clone, Copy, Debug)]
 pub struct CommonLyapunovOptions {
+    pub solver: CqlfSolver,
     /// `Q <= kappa I` in the SDP coordinates: bounds the condition of `Q` (and the SDP).
     pub kappa: f64,
     /// Bisection steps on the decay rate after the first feasible solve (0: stability only).
@@ -45,7 +56,7 @@ pub struct CommonLyapunovOptions {
 
 impl Default for CommonLyapunovOptions {
     fn default() -> Self {
-        CommonLyapunovOptions { kappa: 1e4, decay_steps: 6, verbose: false }
+        CommonLyapunovOptions { solver: CqlfSolver::Clarabel, kappa: 1e4, decay_steps: 6, verbose: false }
     }
 }
 
@@ -134,6 +145,12 @@ fn lyapunov_term(a: &Mat<f64>, i: usize, j: usize) -> SparseSymmetric {
 /// One SDP (module documentation) in the prepared coordinates: `(t, Q, solution)`.
 fn solve_shifted(a_hat: &[Mat<f64>], shift: f64, options: &CommonLyapunovOptions) -> Result<(f64, Mat<f64>, SdpSolution), String> {
     let n = a_hat[0].nrows();
+    if let CqlfSolver::Barrier { stop_at } = options.solver {
+        let shifted: Vec<Mat<f64>> = a_hat.iter().map(|a| &a.clone() + &scale(&eye(n), shift)).collect();
+        let b = max_common_decay_barrier(&shifted, stop_at, options.verbose)?;
+        let solution = SdpSolution { x: Vec::new(), status: format!("barrier: {}", b.status), iterations: b.newton_steps as u32, seconds: b.seconds, solved: true };
+        return Ok((b.t, b.q, solution));
+    }
     let mut sdp = Sdp::default();
     let q = sdp.add_symmetric(n);
     let t_var = sdp.add_variables(1);
@@ -196,20 +213,22 @@ pub fn common_lyapunov_stability(closed_loops: &[Mat<f64>], candidate: Option<&M
     };
     let Some((p, checks, t_opt, q)) = try_rate(0.0, &mut solves)? else {
         let (_, t_opt, s) = solves.last().expect("one solve");
-        return Err(format!("no common Lyapunov matrix at decay rate 0: SDP {} after {} iterations, {:.1} s, t = {t_opt:.3e} (> 0 needed), and the check in the original coordinates fails", s.status, s.iterations, s.seconds));
+        return Err(format!("no common Lyapunov matrix at decay rate 0: SDP {} after {} iterations, {:.1} s, t = {t_opt:.3e} (> 0 needed; time scale {w:.3e} rad/s, cond L {candidate_condition:.3e}), and the check in the original coordinates fails", s.status, s.iterations, s.seconds));
     };
     // t I <= -(A^'Q + QA^) and Q <= lambda_max I give the decay rate t w / (2 lambda_max(Q)).
     let lambda_max = q.self_adjoint_eigenvalues(faer::Side::Lower).map_err(|e| format!("{e:?}"))?.last().copied().unwrap_or(1.0);
     let mut low = 0.0;
     let guaranteed = t_opt * w / (2.0 * lambda_max);
     let mut best = Some((p, 0.0, checks));
-    if options.decay_steps > 0 && guaranteed > 0.0 {
+    if guaranteed > 0.0 {
         let p_best = &best.as_ref().unwrap().0;
         let at_guaranteed = closed_loops.iter().map(|a| lyapunov_check(a, p_best, 0.99 * guaranteed)).collect::<Result<Vec<_>, _>>()?;
         if at_guaranteed.iter().all(LyapunovCheck::certified) {
             low = 0.99 * guaranteed;
             best = Some((p_best.clone(), low, at_guaranteed));
         }
+    }
+    if options.decay_steps > 0 && guaranteed > 0.0 {
         // Bracket: double until a rate fails, then bisect.
         let mut high = f64::NAN;
         let mut rate = (2.0 * low).max(guaranteed.max(1e-3 * w));
@@ -257,6 +276,24 @@ mod tests {
         assert!(negative_real_product_eigenvalues(&a0, &a1).unwrap().is_empty());
     }
 
+    /// The barrier solver on the same pair: with `trace Q = 1` the optimum is `Q = I / 2`,
+    /// `t = 2 / (2 w)`... in the prepared coordinates; checked through the decay rate it
+    /// certifies in the original ones, as above.
+    #[test]
+    fn the_barrier_solver_finds_the_same_common_function() {
+        let a0 = m2([[-1.0, 3.0], [-3.0, -1.0]]);
+        let a1 = m2([[-1.0, -10.0], [10.0, -1.0]]);
+        let options = CommonLyapunovOptions { solver: CqlfSolver::Barrier { stop_at: f64::INFINITY }, decay_steps: 8, ..Default::default() };
+        let found = common_lyapunov_stability(&[a0.clone(), a1.clone()], Some(&eye(2)), &options).unwrap();
+        for a in [&a0, &a1] {
+            assert!(lyapunov_check(a, &found.p, found.decay_rate).unwrap().certified());
+        }
+        // The barrier method stops within mu * degree of the optimum t = 2 / (2 w) (relative
+        // 1e-10), so the first solve alone certifies 0.99 (the 1 % the code keeps); the
+        // bisection can only add.
+        assert!(found.decay_rate > 0.98 && found.decay_rate < 1.0, "decay {}", found.decay_rate);
+    }
+
     /// `A0 = [-1 a; 0 -1]`, `A1 = A0'` with `a = 10`: both stable, but
     /// `A0 + A1 = [-2 10; 10 -2]` has eigenvalue 8, so the midpoint is unstable and no common
     /// `P` can exist (it would make every convex combination stable). The product
@@ -268,7 +305,10 @@ mod tests {
         let a1 = t(&a0);
         let midpoint = scale(&(&a0 + &a1), 0.5);
         assert!(spectral_abscissa(&midpoint).unwrap() > 0.0);
-        let result = common_lyapunov_stability(&[a0, a1], Some(&eye(2)), &CommonLyapunovOptions::default());
+        let result = common_lyapunov_stability(&[a0.clone(), a1.clone()], Some(&eye(2)), &CommonLyapunovOptions::default());
+        assert!(result.is_err(), "{result:?}");
+        let barrier = CommonLyapunovOptions { solver: CqlfSolver::Barrier { stop_at: f64::INFINITY }, ..Default::default() };
+        let result = common_lyapunov_stability(&[a0, a1], Some(&eye(2)), &barrier);
         assert!(result.is_err(), "{result:?}");
     }
 
@@ -292,4 +332,219 @@ mod tests {
         }
         assert!(common_lyapunov_stability(&[a0, a1], None, &CommonLyapunovOptions::default()).is_err());
     }
+}
+
+/// Result of [`max_common_decay_barrier`] in the prepared coordinates.
+#[derive(Clone, Debug)]
+pub struct BarrierSolution {
+    /// `Q` (trace 1) and the best `t` with `-(A_i'Q + Q A_i) - t I > 0` at every vertex.
+    pub q: Mat<f64>,
+    pub t: f64,
+    pub newton_steps: usize,
+    pub seconds: f64,
+    /// Why it stopped.
+    pub status: String,
+}
+
+/// `maximise t  s.t.  F_i = -(A_i'Q + Q A_i) - t I > 0 (every i),  trace Q = 1` by a primal
+/// log-barrier path-following method (Boyd and Vandenberghe, Convex Optimization, 11.3), for
+/// Lyapunov LMIs too large for Clarabel's dense PSD-cone KKT blocks (order 84: 3570 variables,
+/// four 3570-by-3570 dense blocks; Clarabel had not finished its first factorisation after
+/// 6 minutes). `t > 0` means a common Lyapunov matrix (`Q > 0` follows: the `A_i` are stable).
+///
+/// Variables are the coordinates of `Q` in the orthonormal basis `E_jj`, `(e_i e_j' + e_j e_i') /
+/// sqrt 2` of the symmetric matrices, and `t`. For `f = -t - mu sum_i log det F_i` the gradient
+/// is `-e_t + mu sum_i (L_i*(F_i^-1), tr F_i^-1)` and the Hessian `mu sum_i` of
+/// `<L_i*(F_i^-1 (L_i(dQ) + dt I) F_i^-1), B>`, with `L_i(Q) = A_i'Q + Q A_i` and its adjoint
+/// `L_i*(W) = A_i W + W A_i'`. A basis element makes `L_i(B)` of rank 4, so each Hessian column
+/// costs `O(n^2)`: the Hessian is formed in `O(n^4)` and factored in `O(n^6 / 24)`.
+/// `stop_at`: stop once `t` exceeds it (a certificate is all that is wanted).
+pub fn max_common_decay_barrier(a_hat: &[Mat<f64>], stop_at: f64, verbose: bool) -> Result<BarrierSolution, String> {
+    let started = std::time::Instant::now();
+    let n = a_hat[0].nrows();
+    let pairs: Vec<(usize, usize)> = (0..n).flat_map(|j| (0..=j).map(move |i| (i, j))).collect();
+    let m = pairs.len();
+    let r2 = std::f64::consts::FRAC_1_SQRT_2;
+    let to_matrix = |y: &[f64]| {
+        let mut q = zeros(n, n);
+        for (k, &(i, j)) in pairs.iter().enumerate() {
+            if i == j {
+                q[(i, i)] = y[k];
+            } else {
+                q[(i, j)] = y[k] * r2;
+                q[(j, i)] = y[k] * r2;
+            }
+        }
+        q
+    };
+    let coordinates = |s: &Mat<f64>, out: &mut [f64]| {
+        for (k, &(i, j)) in pairs.iter().enumerate() {
+            out[k] = if i == j { s[(i, i)] } else { (s[(i, j)] + s[(j, i)]) * r2 };
+        }
+    };
+    let lyap = |a: &Mat<f64>, q: &Mat<f64>| {
+        let x = &t(a) * q;
+        &x + &t(&x)
+    };
+    // F_i at (Q, t); None when one is not positive definite.
+    let constraint = |y: &[f64], tt: f64| -> Vec<Mat<f64>> {
+        let q = to_matrix(y);
+        a_hat
+            .iter()
+            .map(|a| {
+                let mut f = scale(&lyap(a, &q), -1.0);
+                for k in 0..n {
+                    f[(k, k)] -= tt;
+                }
+                f
+            })
+            .collect()
+    };
+    let log_det = |f: &Mat<f64>| -> Option<(f64, Mat<f64>)> {
+        let llt = sym(f).llt(faer::Side::Lower).ok()?;
+        let l = llt.L();
+        let ld: f64 = (0..n).map(|k| 2.0 * l[(k, k)].ln()).sum();
+        ld.is_finite().then(|| (ld, llt.inverse()))
+    };
+    // Start: Q = I / n, t below the smallest eigenvalue of every -L_i(Q).
+    let mut y = vec![0.0; m];
+    for (k, &(i, j)) in pairs.iter().enumerate() {
+        if i == j {
+            y[k] = 1.0 / n as f64;
+        }
+    }
+    let q0 = to_matrix(&y);
+    let mut lowest = f64::INFINITY;
+    for a in a_hat {
+        let ev = scale(&lyap(a, &q0), -1.0).self_adjoint_eigenvalues(faer::Side::Lower).map_err(|e| format!("{e:?}"))?;
+        lowest = lowest.min(ev[0]);
+    }
+    let mut tt = lowest - 1.0 / n as f64;
+    let mut mu = 1.0 / n as f64;
+    let degree = (n * a_hat.len()) as f64;
+    let mut steps = 0;
+    let objective = |y: &[f64], tt: f64, mu: f64| -> Option<f64> {
+        let mut total = -tt;
+        for f in constraint(y, tt) {
+            total -= mu * log_det(&f)?.0;
+        }
+        Some(total)
+    };
+    let mut status = String::from("iteration limit");
+    'outer: for _ in 0..30 {
+        for _newton in 0..50 {
+            steps += 1;
+            let fs = constraint(&y, tt);
+            let mut grad = vec![0.0; m + 1];
+            let mut hess = zeros(m + 1, m + 1);
+            grad[m] = -1.0;
+            let mut column = vec![0.0; m];
+            for (a, f) in a_hat.iter().zip(&fs) {
+                let (_, fi) = log_det(f).ok_or("lost feasibility")?;
+                // Gradient: L*(F^-1) and tr F^-1.
+                let g_q = &(a * &fi) + &(&fi * &t(a));
+                coordinates(&g_q, &mut column);
+                for k in 0..m {
+                    grad[k] += mu * column[k];
+                }
+                grad[m] += mu * (0..n).map(|k| fi[(k, k)]).sum::<f64>();
+                // Hessian columns. With X = A'B for B of pair (p, q): L(B) = X + X',
+                // F^-1 L(B) F^-1 = Z + Z', Z = F^-1 X F^-1; A Z for the adjoint.
+                let g = &fi * &t(a); // F^-1 A': column p is F^-1 (row p of A)
+                let kmat = a * &g; // A F^-1 A'
+                let j = a * &fi; // A F^-1
+                let fi2 = &fi * &fi;
+                let lf2 = &(a * &fi2) + &(&fi2 * &t(a));
+                coordinates(&lf2, &mut column);
+                for k in 0..m {
+                    hess[(k, m)] += mu * column[k];
+                    hess[(m, k)] += mu * column[k];
+                }
+                hess[(m, m)] += mu * (0..n).map(|k| fi2[(k, k)]).sum::<f64>();
+                let mut s = zeros(n, n);
+                for (k, &(p, q)) in pairs.iter().enumerate() {
+                    // B = E_pp, or (e_p e_q' + e_q e_p') / sqrt 2. X = A'B = (r_p e_q' + r_q e_p') c.
+                    // Z = F^-1 X F^-1 = c (g_p f_q' + g_q f_p'), f = columns of F^-1, g of F^-1 A'.
+                    // A Z = c (K_p f_q' + K_q f_p'), and Z' terms: A Z' = c (J_q g_p' + J_p g_q').
+                    // L*(Z + Z') = A Z + Z A' + A Z' + Z' A' = S + S', S = A Z + A Z'.
+                    let c = if p == q { 1.0 } else { r2 };
+                    for col in 0..n {
+                        for row in 0..n {
+                            let mut v = kmat[(row, p)] * fi[(col, q)] + j[(row, q)] * g[(col, p)];
+                            if p != q {
+                                v += kmat[(row, q)] * fi[(col, p)] + j[(row, p)] * g[(col, q)];
+                            }
+                            s[(row, col)] = c * v;
+                        }
+                    }
+                    let s2 = &s + &t(&s);
+                    // For p == q the formula above counts X = A'E_pp once: right.
+                    coordinates(&s2, &mut column);
+                    for l in 0..m {
+                        hess[(l, k)] += mu * column[l];
+                    }
+                }
+            }
+            // Newton step with trace Q fixed: dy = -H^-1 (g + nu a), a'dy = 0. H is singular
+            // along (dQ, dt) = (P, c) when L_i(P) = -c I at every vertex (the test's pair), a
+            // direction the trace constraint excludes; H + rho a a' equals H on a'dy = 0 and is
+            // definite.
+            let a_vec = Mat::<f64>::from_fn(m + 1, 1, |k, _| if k < m && pairs[k].0 == pairs[k].1 { 1.0 } else { 0.0 });
+            let rho = (0..=m).map(|k| hess[(k, k)]).fold(0.0, f64::max);
+            let mut hess = sym(&hess);
+            for k in 0..=m {
+                for l in 0..=m {
+                    hess[(k, l)] += rho * a_vec[(k, 0)] * a_vec[(l, 0)];
+                }
+            }
+            let Ok(llt) = hess.llt(faer::Side::Lower) else {
+                status = format!("barrier Hessian not positive definite at mu {mu:.2e} (rounding), best t {tt:.3e}");
+                break 'outer;
+            };
+            let g_vec = Mat::<f64>::from_fn(m + 1, 1, |k, _| grad[k]);
+            use faer::linalg::solvers::Solve;
+            let h_g = llt.solve(&g_vec);
+            let h_a = llt.solve(&a_vec);
+            let ag: f64 = (0..=m).map(|k| a_vec[(k, 0)] * h_g[(k, 0)]).sum();
+            let aa: f64 = (0..=m).map(|k| a_vec[(k, 0)] * h_a[(k, 0)]).sum();
+            let nu = -ag / aa;
+            let dy: Vec<f64> = (0..=m).map(|k| -(h_g[(k, 0)] + nu * h_a[(k, 0)])).collect();
+            let decrement: f64 = -(0..=m).map(|k| grad[k] * dy[k]).sum::<f64>();
+            let f0 = objective(&y, tt, mu).ok_or("lost feasibility")?;
+            let mut step = 1.0;
+            loop {
+                let y1: Vec<f64> = (0..m).map(|k| y[k] + step * dy[k]).collect();
+                let t1 = tt + step * dy[m];
+                if let Some(f1) = objective(&y1, t1, mu) {
+                    if f1 <= f0 - 0.25 * step * decrement {
+                        y = y1;
+                        tt = t1;
+                        break;
+                    }
+                }
+                step *= 0.5;
+                if step < 1e-12 {
+                    status = format!("line search failed at mu {mu:.2e}");
+                    break 'outer;
+                }
+            }
+            if verbose {
+                eprintln!("  mu {mu:.2e} newton {steps}: t {tt:.6e}, decrement {decrement:.2e}, step {step:.3}, {:.1} s", started.elapsed().as_secs_f64());
+            }
+            if tt > stop_at {
+                status = format!("t above {stop_at:.2e}");
+                break 'outer;
+            }
+            if decrement < 1e-9 * mu.max(1e-300) || decrement.abs() < 1e-14 {
+                break;
+            }
+        }
+        // Suboptimality of the centre: at most mu times the barrier degree.
+        if mu * degree < 1e-10 * tt.abs().max(1e-12) {
+            status = "converged".into();
+            break;
+        }
+        mu *= 0.2;
+    }
+    Ok(BarrierSolution { q: to_matrix(&y), t: tt, newton_steps: steps, seconds: started.elapsed().as_secs_f64(), status })
 }
