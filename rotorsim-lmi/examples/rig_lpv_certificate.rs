@@ -64,11 +64,15 @@ fn main() {
     let balancing = rotorsim::control::amb_plant::balancing_scaling(&centre);
     let d = Mat::<f64>::from_fn(n, n, |r, c| if r == c { balancing[r] } else { 0.0 });
     let balanced = &(&inv(&d, "the balancing").unwrap() * &centre) * &d;
-    let transform = if modal { &d * &real_modal_basis(&balanced) } else { d.clone() };
+    let modal_basis = if modal { real_modal_basis(&balanced) } else { eye(n) };
+    let modal_basis_inv = inv(&modal_basis, "the modal basis").unwrap();
+    let transform = &d * &modal_basis;
     let transform_inv = inv(&transform, "the modal basis").unwrap();
     println!("modal coordinates {modal}: cond T {:.3e}", sigma_max(&transform) * sigma_max(&transform_inv));
     let original = loops.clone();
-    let loops: Vec<Mat<f64>> = loops.iter().map(|a| &(&transform_inv * a) * &transform).collect();
+    // Powers of 2: the balanced loops are the original ones exactly (no rounding).
+    let balanced_loops: Vec<Mat<f64>> = loops.iter().map(|a| Mat::<f64>::from_fn(n, n, |r, c| a[(r, c)] * balancing[c] / balancing[r])).collect();
+    let loops: Vec<Mat<f64>> = balanced_loops.iter().map(|a| &(&modal_basis_inv * a) * &modal_basis).collect();
     if modal {
         for (w, a) in SPEEDS.iter().zip(&loops) {
             let c = lyapunov_check(a, &eye(n), 0.0).unwrap();
@@ -92,11 +96,21 @@ fn main() {
             for (w, c) in SPEEDS.iter().zip(&found.checks) {
                 println!("  check at {w} rad/s: largest eigenvalue {:.4e} 1/s, rounding bound {:.3e}, certified {}", c.largest, c.rounding, c.certified());
             }
-            // In the closed loops' own (unbalanced) coordinates: P_orig = T^-T P T^-1.
+            // The modal form is a rounded similarity; so check again on matrices exactly equal
+            // to the closed loops: the balanced ones (power-of-2 scaling), P_bal = V^-T P V^-1,
+            // and the original ones, P_orig = T^-T P T^-1 (larger rounding bound: cond P_orig).
+            let p_bal = sym(&(&(&t(&modal_basis_inv) * &found.p) * &modal_basis_inv));
             let p_orig = sym(&(&(&t(&transform_inv) * &found.p) * &transform_inv));
-            for (w, a) in SPEEDS.iter().zip(&original) {
-                let c = lyapunov_check(a, &p_orig, found.decay_rate).unwrap();
-                println!("  original coordinates, {w} rad/s, decay {:.4}: largest {:.4e}, rounding {:.3e}, certified {}", found.decay_rate, c.largest, c.rounding, c.certified());
+            for (name, p, set) in [("balanced", &p_bal, &balanced_loops), ("original", &p_orig, &original)] {
+                let at_zero: Vec<_> = set.iter().map(|a| lyapunov_check(a, p, 0.0).unwrap()).collect();
+                let rate = 0.99 * at_zero.iter().map(|c| -(c.largest + c.rounding) / 2.0).fold(f64::INFINITY, f64::min);
+                for ((w, a), c) in SPEEDS.iter().zip(set).zip(&at_zero) {
+                    let at_rate = lyapunov_check(a, p, rate.max(0.0)).unwrap();
+                    println!(
+                        "  {name} coordinates, {w} rad/s: decay 0: largest {:.4e}, rounding {:.3e}, certified {}; decay {:.4}: largest {:.4e}, certified {}",
+                        c.largest, c.rounding, c.certified(), rate.max(0.0), at_rate.largest, at_rate.certified()
+                    );
+                }
             }
         }
         Err(e) => println!("no common Lyapunov matrix: {e} ({:.1} s)", t0.elapsed().as_secs_f64()),

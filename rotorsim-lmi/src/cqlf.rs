@@ -219,13 +219,19 @@ pub fn common_lyapunov_stability(closed_loops: &[Mat<f64>], candidate: Option<&M
     let lambda_max = q.self_adjoint_eigenvalues(faer::Side::Lower).map_err(|e| format!("{e:?}"))?.last().copied().unwrap_or(1.0);
     let mut low = 0.0;
     let guaranteed = t_opt * w / (2.0 * lambda_max);
+    // The check itself gives a rate: `A~ + A~' <= largest I` in P's coordinates is
+    // `A'P + PA <= largest P`, decay `-largest / 2` (usually far above `guaranteed`, which
+    // only uses the SDP's `t` and the spread of `Q`). Both re-checked at 99 %.
+    let from_check = checks.iter().map(|c| -(c.largest + c.rounding) / 2.0).fold(f64::INFINITY, f64::min);
     let mut best = Some((p, 0.0, checks));
-    if guaranteed > 0.0 {
-        let p_best = &best.as_ref().unwrap().0;
-        let at_guaranteed = closed_loops.iter().map(|a| lyapunov_check(a, p_best, 0.99 * guaranteed)).collect::<Result<Vec<_>, _>>()?;
-        if at_guaranteed.iter().all(LyapunovCheck::certified) {
-            low = 0.99 * guaranteed;
-            best = Some((p_best.clone(), low, at_guaranteed));
+    for rate in [guaranteed, from_check] {
+        if rate > 0.0 && 0.99 * rate > low {
+            let p_best = &best.as_ref().unwrap().0;
+            let at_rate = closed_loops.iter().map(|a| lyapunov_check(a, p_best, 0.99 * rate)).collect::<Result<Vec<_>, _>>()?;
+            if at_rate.iter().all(LyapunovCheck::certified) {
+                low = 0.99 * rate;
+                best = Some((p_best.clone(), low, at_rate));
+            }
         }
     }
     if options.decay_steps > 0 && guaranteed > 0.0 {
