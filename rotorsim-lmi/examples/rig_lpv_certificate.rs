@@ -3,6 +3,8 @@
 //! stable for any speed variation, however fast (thesis 3.49); without, only for frozen or
 //! slowly varying speed. The closed loops as `rotorfmu design lpv` builds the design model.
 //! `cargo run --release -p rotorsim-lmi --example rig_lpv_certificate -- [augmented]`
+//! (env: SOLVER=clarabel, COORDS=lyapunov, DECAY_STEPS=k bisection SDPs on the decay rate,
+//! LMI_VERBOSE=1). About 2.5 min (plain, order 84) and 5 min (augmented, order 88).
 use faer::Mat;
 use rotorsim::control::amb_design::plant_with_modes;
 use rotorsim::control::amb_plant::{augmented_plant, balancing_scaling, closed_loop, scale_states, AmbPlantSpec, HinfWeights};
@@ -85,7 +87,7 @@ fn main() {
     // factorisation not done after 6 min); the barrier method is the default here.
     let solver = if std::env::var("SOLVER").as_deref() == Ok("clarabel") { CqlfSolver::Clarabel } else { CqlfSolver::Barrier { stop_at: f64::INFINITY } };
     println!("solver {solver:?}");
-    let options = CommonLyapunovOptions { solver, verbose: std::env::var("LMI_VERBOSE").is_ok(), decay_steps: std::env::var("DECAY_STEPS").map(|s| s.parse().unwrap()).unwrap_or(4), ..Default::default() };
+    let options = CommonLyapunovOptions { solver, verbose: std::env::var("LMI_VERBOSE").is_ok(), decay_steps: std::env::var("DECAY_STEPS").map(|s| s.parse().unwrap()).unwrap_or(0), ..Default::default() };
     let t0 = std::time::Instant::now();
     match common_lyapunov_stability(&loops, None, &options) {
         Ok(found) => {

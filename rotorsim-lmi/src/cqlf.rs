@@ -21,6 +21,11 @@
 //! afresh, the largest eigenvalue of `A_i'P + P A_i + 2 alpha P` in the coordinates where `P = I`
 //! negative beyond its rounding bound.
 //!
+//! Two solvers ([`CqlfSolver`]): Clarabel's PSD cone, and for large orders a log-barrier
+//! method written for these Lyapunov LMIs ([`max_common_decay_barrier`]): at order 84 (the rig)
+//! Clarabel's KKT system holds four dense 3570-by-3570 blocks (3.5 GB) and had not finished its
+//! first factorisation after 6 minutes, while a barrier Newton step costs about a second.
+//!
 //! # A certificate of nonexistence
 //! A common `P` for `A_1` also serves `A_1^-1` (`A^-T (A'P + PA) A^-1 = P A^-1 + A^-T P`), so
 //! every `A_0 + g A_1^-1`, `g > 0`, must be stable; `det(A_0 + g A_1^-1) = det(A_0 A_1 + g I) /
