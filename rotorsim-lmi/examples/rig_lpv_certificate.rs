@@ -5,6 +5,12 @@
 //! `cargo run --release -p rotorsim-lmi --example rig_lpv_certificate -- [augmented]`
 //! (env: SOLVER=clarabel, COORDS=lyapunov, DECAY_STEPS=k bisection SDPs on the decay rate,
 //! LMI_VERBOSE=1). About 2.5 min (plain, order 84) and 5 min (augmented, order 88).
+//!
+//! Found on 2026-12-15 (barrier solver, balanced modal coordinates of the centre loop): a common
+//! P for both, checked on the balanced loops (a power-of-2 scaling, so the closed loops exactly):
+//! plain loop decay rate 1.703 1/s (largest eigenvalue -3.4e-2 at that rate, rounding bound
+//! 1.3e-7), augmented loop 1.624 1/s (-3.3e-2, bound 1.3e-4); the frozen loops' slowest mode,
+//! -1.95 1/s, bounds any quadratic decay rate from above. Clarabel: see `cqlf`.
 use faer::Mat;
 use rotorsim::control::amb_design::plant_with_modes;
 use rotorsim::control::amb_plant::{augmented_plant, balancing_scaling, closed_loop, scale_states, AmbPlantSpec, HinfWeights};
