@@ -167,3 +167,46 @@ fn lpv_controller_is_stable_on_a_fine_speed_grid() {
     // docs/rig-lpv-hard.json: -1.954 at 628 rad/s.
     assert!(worst < -1.0, "worst max Re {worst}");
 }
+
+/// The committed LPV controller is stable for any speed trajectory on [0, 628] rad/s, however
+/// fast (thesis 3.49), on its 18-mode design model: the common Lyapunov matrix of
+/// docs/rig-lpv-certificate.json (found by `rotorsim-lmi`'s barrier solver, example
+/// `rig_lpv_certificate`) satisfies `A_i'P + P A_i + 2 a P < 0` at both vertex closed loops,
+/// hence at every convex combination, which is the closed loop at any speed (plant and controller
+/// affine in the speed, B, C, D fixed). Checked here independently of the solver: eigenvalues in
+/// the coordinates where P = I, against their rounding bound (`cqlf::lyapunov_check`), on the
+/// loops balanced by a power-of-2 diagonal scaling (the same matrices exactly; P transformed
+/// exactly). Rate: 1.5 1/s, below the 1.70 the example certifies and the frozen loops' slowest
+/// mode, -1.95 1/s, which bounds any quadratic rate.
+#[test]
+fn lpv_controller_has_a_common_lyapunov_matrix() {
+    use rotorsim::control::amb_design::plant_with_modes;
+    use rotorsim::control::amb_plant::{balancing_scaling, closed_loop};
+    let model = rig();
+    let lpv = config("configs/rig-lpv-hard.toml");
+    let spec = AmbPlantSpec::thesis_rig(0.002);
+    let loops: Vec<faer::Mat<f64>> = [0.0, 628.0]
+        .iter()
+        .map(|&w| closed_loop(&plant_with_modes(&model, &spec, 18, w).unwrap(), &state_space(Controller::continuous_law_at(&lpv, w).unwrap())).unwrap().a)
+        .collect();
+    let text = std::fs::read_to_string(root().join("docs/rig-lpv-certificate.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let rows = json["P"].as_array().unwrap();
+    let n = loops[0].nrows();
+    assert_eq!(rows.len(), n, "the certificate's order against the closed loop's");
+    let p = faer::Mat::<f64>::from_fn(n, n, |r, c| rows[r][c].as_f64().unwrap());
+    let centre = faer::Mat::<f64>::from_fn(n, n, |r, c| 0.5 * (loops[0][(r, c)] + loops[1][(r, c)]));
+    let d = balancing_scaling(&centre);
+    assert!(d.iter().all(|x| x.log2().fract() == 0.0), "the balancing is by powers of 2");
+    let rate = 1.5;
+    for (k, l) in [(0.0, "0 rad/s"), (0.5, "314 rad/s"), (1.0, "628 rad/s")] {
+        // A~ = D^-1 A D and P~ = D P D: exact (powers of 2); the mid point by one rounding.
+        let a = faer::Mat::<f64>::from_fn(n, n, |r, c| ((1.0 - k) * loops[0][(r, c)] + k * loops[1][(r, c)]) * d[c] / d[r]);
+        let pb = faer::Mat::<f64>::from_fn(n, n, |r, c| p[(r, c)] * d[r] * d[c]);
+        let check = rotorsim_lmi::cqlf::lyapunov_check(&a, &pb, rate).unwrap();
+        assert!(check.certified(), "{l}: largest eigenvalue {} against the rounding bound {}", check.largest, check.rounding);
+        // The check has teeth: the identity, in these same coordinates, certifies nothing.
+        let identity = faer::Mat::<f64>::from_fn(n, n, |r, c| if r == c { 1.0 } else { 0.0 });
+        assert!(!rotorsim_lmi::cqlf::lyapunov_check(&a, &identity, 0.0).unwrap().certified(), "{l}: P = I");
+    }
+}

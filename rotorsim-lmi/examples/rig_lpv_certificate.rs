@@ -4,7 +4,7 @@
 //! slowly varying speed. The closed loops as `rotorfmu design lpv` builds the design model.
 //! `cargo run --release -p rotorsim-lmi --example rig_lpv_certificate -- [augmented]`
 //! (env: SOLVER=clarabel, COORDS=lyapunov, DECAY_STEPS=k bisection SDPs on the decay rate,
-//! LMI_VERBOSE=1). About 2.5 min (plain, order 84) and 5 min (augmented, order 88).
+//! LMI_VERBOSE=1, CERTIFICATE=FILE writes P as JSON). About 2.5 min (plain, order 84) and 5 min (augmented, order 88).
 //!
 //! Found on 2026-12-15 (barrier solver, balanced modal coordinates of the centre loop): a common
 //! P for both, checked on the balanced loops (a power-of-2 scaling, so the closed loops exactly):
@@ -109,6 +109,20 @@ fn main() {
             // and the original ones, P_orig = T^-T P T^-1 (larger rounding bound: cond P_orig).
             let p_bal = sym(&(&(&t(&modal_basis_inv) * &found.p) * &modal_basis_inv));
             let p_orig = sym(&(&(&t(&transform_inv) * &found.p) * &transform_inv));
+            // CERTIFICATE=FILE: the matrix in the loops' own coordinates, for the test that checks
+            // it against the committed controller (rotorfmu/tests/design_rig.rs). Rust prints the
+            // shortest decimal that reads back to the same f64.
+            if let Ok(path) = std::env::var("CERTIFICATE") {
+                let rows: Vec<String> = (0..n).map(|r| format!("[{}]", (0..n).map(|c| format!("{:e}", p_orig[(r, c)])).collect::<Vec<_>>().join(", "))).collect();
+                let text = format!(
+                    "{{\n\"what\": \"common quadratic Lyapunov matrix P of the two vertex closed loops of configs/rig-lpv-hard.toml (plain loop: the 18-mode rig plant with 0.2 % modal damping at 0 and 628 rad/s, closed with the vertex controllers; states: plant, then controller), A_i'P + P A_i < 0; written by cargo run --release -p rotorsim-lmi --example rig_lpv_certificate\",\n\"loop\": \"{}\",\n\"decay_rate_found\": {:e},\n\"P\": [\n{}\n]\n}}\n",
+                    if augmented { "augmented" } else { "plain" },
+                    found.decay_rate,
+                    rows.join(",\n")
+                );
+                std::fs::write(&path, text).unwrap();
+                println!("wrote {path}");
+            }
             for (name, p, set) in [("balanced", &p_bal, &balanced_loops), ("original", &p_orig, &original)] {
                 let at_zero: Vec<_> = set.iter().map(|a| lyapunov_check(a, p, 0.0).unwrap()).collect();
                 let rate = 0.99 * at_zero.iter().map(|c| -(c.largest + c.rounding) / 2.0).fold(f64::INFINITY, f64::min);
