@@ -130,7 +130,7 @@ fn scheduled(method: &str, vertices: &[AugmentedPlant], options: &std::collectio
     }
 }
 
-/// `--method`: `lmi` or `riccati`, or the default.
+/// `--method`: `lmi`, `riccati` or `central`, or the default.
 fn method<'a>(options: &'a std::collections::HashMap<&str, String>, default: &'a str) -> Result<&'a str, String> {
     match options.get("--method").map(String::as_str).unwrap_or(default) {
         m @ ("lmi" | "riccati" | "central") => Ok(m),
