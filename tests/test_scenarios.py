@@ -276,8 +276,8 @@ def test_pd_runup_follows_the_linear_synchronous_response():
 def test_lpv_runup_is_stable_over_the_whole_range_and_follows_its_linear_loop():
     # The gain-scheduled design (thesis 3.7.2), its controller scheduled on the ramp's speed at
     # every step, over the whole 2-30 Hz range at 4 Hz/s: four times the scenario's rate, a harder
-    # test of a time-varying speed, for which the design holds no certificate (no common Lyapunov
-    # matrix). A tenth of the 200 g cm: with the full unbalance the run reaches the auxiliary
+    # test of a time-varying speed (certified on the linear 18-mode design model by a common
+    # Lyapunov matrix, docs/CONTROL.md; here the nonlinear co-simulation). A tenth of the 200 g cm: with the full unbalance the run reaches the auxiliary
     # bearing at 22.7 Hz and the air gap at 23.3 Hz, on the loop's 25 Hz bending pair (decay
     # -2.2 1/s; docs/SCENARIOS.md), which the co-simulation and the linear loop agree on.
     unbalance = runup.UNBALANCE_KG_M / 10
