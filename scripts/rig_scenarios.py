@@ -571,34 +571,8 @@ ROTORFMU = ROOT / "target" / "release" / "rotorfmu"
 
 def receptances(sources, targets, speed, freqs_hz, rotor=RIG_ROTOR_DESCRIPTION):
     """{(target, source): forward receptance H_zz + j H_yz [m/N] at each frequency}, from
-    `rotorfmu frf` (one call per pair; two at a time)."""
-    import subprocess
-    import tempfile
-
-    freqs_hz = np.atleast_1d(np.asarray(freqs_hz, dtype=float))
-    # frf takes an even grid START:STOP:N; the scenarios ask for even grids or single points.
-    if len(freqs_hz) > 1 and not np.allclose(np.diff(freqs_hz), freqs_hz[1] - freqs_hz[0], rtol=1e-9, atol=0):
-        raise ValueError("receptances: the frequencies must form an even grid")
-    grid = f"{float(freqs_hz[0])!r}:{float(freqs_hz[-1])!r}:{len(freqs_hz)}"
-    result = {}
-    with tempfile.TemporaryDirectory() as folder:
-        jobs = []
-        for source in sources:
-            for target in targets:
-                path = Path(folder) / f"{source}-{target}.csv"
-                command = [str(ROTORFMU), "frf", str(rotor), "--from", source, "--to", target, "--speed", repr(float(speed)),
-                           "--freqs", grid, "--csv", str(path)]
-                jobs.append(((target, source), path, command))
-        for i in range(0, len(jobs), 2):
-            running = [(key, path, subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True))
-                       for key, path, command in jobs[i:i + 2]]
-            for key, path, process in running:
-                _, error = process.communicate()
-                if process.returncode != 0:
-                    raise RuntimeError(f"rotorfmu frf {key[1]} -> {key[0]} failed: {error.strip()}")
-                data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-                result[key] = (data[:, 1] + 1j * data[:, 2]) + 1j * (data[:, 3] + 1j * data[:, 4])
-    return result
+    `rotorfmu frf` (receptance_blocks)."""
+    return {key: zz + 1j * yz for key, (zz, yz) in receptance_blocks(sources, targets, speed, freqs_hz, rotor).items()}
 
 
 def pd_gains(description=PD_DESCRIPTION):
@@ -781,13 +755,15 @@ def sampled_law(description, omega, where="controller description"):
 
 def receptance_blocks(sources, targets, speed, freqs_hz, rotor=RIG_ROTOR_DESCRIPTION):
     """{(target, source): (H_zz, H_yz)} [m/N] at each frequency from `rotorfmu frf`: the z and y
-    response to a z force (receptances() combines them into the forward receptance)."""
+    response to a z force (receptances() combines them into the forward receptance); one call of
+    `rotorfmu frf` per pair, two at a time."""
     import subprocess
     import tempfile
 
     freqs_hz = np.atleast_1d(np.asarray(freqs_hz, dtype=float))
+    # frf takes an even grid START:STOP:N; the scenarios ask for even grids or single points.
     if len(freqs_hz) > 1 and not np.allclose(np.diff(freqs_hz), freqs_hz[1] - freqs_hz[0], rtol=1e-9, atol=0):
-        raise ValueError("receptance_blocks: the frequencies must form an even grid")
+        raise ValueError("receptances: the frequencies must form an even grid")
     grid = f"{float(freqs_hz[0])!r}:{float(freqs_hz[-1])!r}:{len(freqs_hz)}"
     result = {}
     with tempfile.TemporaryDirectory() as folder:

@@ -32,12 +32,7 @@ fn spec() -> AmbPlantSpec {
 }
 
 fn law(file: &str) -> StateSpace {
-    let text = std::fs::read_to_string(root().join(file)).unwrap();
-    let table: toml::Table = toml::from_str(&text).unwrap();
-    let config: ControllerConfig = table["model"].clone().try_into().unwrap();
-    Controller::new(&config).expect("the controller FMU accepts the file");
-    let lti = Controller::continuous_law(&config).unwrap();
-    StateSpace::new(lti.a, lti.b, lti.c, lti.d).unwrap()
+    state_space(Controller::continuous_law(&config(file)).unwrap())
 }
 
 /// At the design speed (151 rad/s) both committed designs are stable with 40 modes (22 more than
