@@ -1,6 +1,6 @@
 //! `rotorfmu design ...`: controller design commands on the library's synthesis.
 
-use rotorsim::control::amb_design::{check_loop, design_amb_hinf, design_amb_hinf_inner_loop, InnerFeedthrough, disk_margin_gain_phase, loop_abscissa, loop_curves_at, LoopCurves, sampled_spectral_radius, sampled_spectral_radius_of, stability_onset, AmbDesignOptions, LoopCheck, LoopMargins};
+use rotorsim::control::amb_design::{check_loop, design_amb_hinf, design_amb_hinf_inner_loop, InnerFeedthrough, disk_margin_gain_phase, loop_abscissa, loop_curves_at, LoopCurves, sampled_spectral_radius, sampled_spectral_radius_of, stability_onset, stable_band, least_damped_below, AmbDesignOptions, LoopCheck, LoopMargins};
 use rotorsim::control::mu::MultiloopDiskMargin;
 use rotorsim::control::amb_plant::{AmbPlantSpec, EffortSignal, HinfWeights};
 use rotorsim::control::{hinf_norm, hinf_synthesis, read_plant_json, HinfOptions, StateSpace};
@@ -51,6 +51,25 @@ pub fn hinf(plant_path: &Path, output: Option<&Path>) -> Result<(), String> {
     }
 }
 
+/// `k` (inputs: 2 signals per sensor of `sensors`) as a controller of `spec`'s sensors: the
+/// columns of the sensors it does not use are zero. Every sensor of `k` must be in `spec`.
+pub fn widen_to_sensors(k: &StateSpace, sensors: &[String], spec: &AmbPlantSpec) -> Result<StateSpace, String> {
+    let mut b = faer::Mat::<f64>::zeros(k.order(), 2 * spec.sensors.len());
+    let mut d = faer::Mat::<f64>::zeros(k.outputs(), 2 * spec.sensors.len());
+    for (i, name) in sensors.iter().enumerate() {
+        let j = spec.sensors.iter().position(|s| &s.station == name).ok_or_else(|| format!("sensor \"{name}\" is not one of the design's sensors"))?;
+        for axis in 0..2 {
+            for r in 0..k.order() {
+                b[(r, 2 * j + axis)] = k.b[(r, 2 * i + axis)];
+            }
+            for r in 0..k.outputs() {
+                d[(r, 2 * j + axis)] = k.d[(r, 2 * i + axis)];
+            }
+        }
+    }
+    Ok(StateSpace { b, d, ..k.clone() })
+}
+
 /// Settings of `design hinf --rotor`.
 pub struct RigDesignArgs<'a> {
     pub rotor: &'a Path,
@@ -73,6 +92,25 @@ pub struct RigDesignArgs<'a> {
     /// Modal damping ratio of the design model and of the check model.
     pub design_damping: f64,
     pub check_damping: f64,
+    /// Sensor stations of the controller (`None`: the preset's, docs/CONTROL.md).
+    pub sensors: Option<Vec<String>>,
+    /// Disturbance stations of the design besides the AMBs (`None`: the preset's).
+    pub disturbances: Option<Vec<String>>,
+}
+
+/// The design's plant signals: the eight sensor signals and the disk disturbances of
+/// `AmbPlantSpec::thesis_rig_hinf` for the `hard` and `soft` presets, the inner sensors alone
+/// for the `*-static` ones, each overridable.
+pub fn rig_design_spec(args: &RigDesignArgs, damping: f64) -> AmbPlantSpec {
+    let mut spec = if HinfWeights::is_static_preset(&args.preset) { AmbPlantSpec::thesis_rig(damping) } else { AmbPlantSpec::thesis_rig_hinf(damping) };
+    let angle = spec.sensors[0].axis_angle;
+    if let Some(sensors) = &args.sensors {
+        spec.sensors = sensors.iter().map(|s| rotorsim::control::amb_plant::PlantSensor { station: s.clone(), axis_angle: angle }).collect();
+    }
+    if let Some(d) = &args.disturbances {
+        spec.disturbance_stations = d.clone();
+    }
+    spec
 }
 
 /// Optional changes to a preset (docs/CONTROL.md, the spillover study).
@@ -199,27 +237,34 @@ pub fn hinf_rig_with_inner_pd(args: &RigDesignArgs, inner_pd: Option<&Path>) -> 
     let at = |e: String| format!("{}: {e}", args.rotor.display());
     let text = std::fs::read_to_string(args.rotor).map_err(|e| at(e.to_string()))?;
     let model = RotorModel::assemble(&RotorConfig::from_toml(&text).map_err(at)?).map_err(at)?;
-    let spec = AmbPlantSpec::thesis_rig(args.design_damping);
-    let check_spec = AmbPlantSpec::thesis_rig(args.check_damping);
+    let spec = rig_design_spec(args, args.design_damping);
+    let check_spec = rig_design_spec(args, args.check_damping);
     let weights = args.weight_overrides.apply(HinfWeights::preset(&args.preset)?);
     let options = AmbDesignOptions { modes: args.modes, speed: args.speed, weights, order: args.order };
     let started = std::time::Instant::now();
     let (design, outer_order) = match inner_pd {
         None => (design_amb_hinf(&model, &spec, &options).map_err(at)?, None),
         Some(path) => {
-            let (_, inner) = controller_law(path)?;
+            let (inner_config, inner) = controller_law(path)?;
+            let inner_sensors: Vec<String> = inner_config.sensors.iter().map(|s| s.name.clone()).collect();
+            let inner = widen_to_sensors(&inner, &inner_sensors, &spec).map_err(|e| format!("{}: {e}", path.display()))?;
             let (design, outer) = design_amb_hinf_inner_loop(&model, &spec, &options, &inner, InnerFeedthrough::InController).map_err(|e| format!("{} with inner loop {}: {e}", args.rotor.display(), path.display()))?;
             (design, Some(outer.order()))
         }
     };
     let design_seconds = started.elapsed().as_secs_f64();
     let (pd_config, pd) = controller_law(args.pd_controller)?;
+    // The PD reference keeps the rig's four inner signals (thesis 3.3.1): as a controller of the
+    // design's sensors it ignores the others, so both loops are compared on the same H, S_o, T_o.
+    let pd_sensors: Vec<String> = pd_config.sensors.iter().map(|s| s.name.clone()).collect();
+    let pd = widen_to_sensors(&pd, &pd_sensors, &spec).map_err(|e| format!("{}: {e}", args.pd_controller.display()))?;
     // What the controller FMU runs at the sample rate (its PD derivative is backward Euler, not a
     // zero-order hold of the continuous law).
     let mut sampled_config = pd_config.clone();
     sampled_config.sample_rate = Some(args.sample_rate);
     let pd_sampled = Controller::sampled_law(&sampled_config).map_err(|e| format!("{}: {e}", args.pd_controller.display()))?;
     let pd_sampled = StateSpace { sample_time: Some(1.0 / args.sample_rate), ..StateSpace::new(pd_sampled.a, pd_sampled.b, pd_sampled.c, pd_sampled.d)? };
+    let pd_sampled = widen_to_sensors(&pd_sampled, &pd_sensors, &spec).map_err(|e| format!("{}: {e}", args.pd_controller.display()))?;
     let mut hinf_checks = Vec::new();
     let mut pd_checks = Vec::new();
     let design_check = check_loop(&model, &spec, args.modes, args.speed, &design.controller).map_err(at)?;
@@ -252,6 +297,26 @@ pub fn hinf_rig_with_inner_pd(args: &RigDesignArgs, inner_pd: Option<&Path>) -> 
             }
         }
     }
+    // The stable band on a 2 rad/s grid of [0, 628] rad/s, and the least damped closed-loop
+    // modes below 100 and 200 Hz at the check speeds (issue 18's damping targets), for both loops.
+    let grid: Vec<f64> = (0..=314).map(|k| 2.0 * k as f64).collect();
+    let band = stable_band(&model, &check_spec, args.check_modes, &design.controller, &grid).map_err(at)?;
+    let damping = |k: &StateSpace| -> Result<Vec<serde_json::Value>, String> {
+        CHECK_SPEEDS
+            .iter()
+            .map(|&w| -> Result<serde_json::Value, String> {
+                let mut entry = serde_json::json!({ "speed_rad_s": w });
+                for hz in [100.0, 200.0] {
+                    if let Some((zeta, p)) = least_damped_below(&model, &check_spec, args.check_modes, w, k, hz)? {
+                        entry[format!("below_{hz}_hz")] = serde_json::json!({ "damping_ratio": zeta, "pole": [p.re, p.im], "hz": p.im / (2.0 * std::f64::consts::PI) });
+                    }
+                }
+                Ok(entry)
+            })
+            .collect()
+    };
+    let hinf_damping = damping(&design.controller).map_err(at)?;
+    let pd_damping = damping(&pd).map_err(at)?;
     let unreduced_checks: Vec<LoopCheck> = match design.reduction {
         Some(_) => CHECK_SPEEDS.iter().map(|&w| check_loop(&model, &check_spec, args.check_modes, w, &design.synthesis.controller)).collect::<Result<_, _>>().map_err(at)?,
         None => Vec::new(),
@@ -282,6 +347,12 @@ pub fn hinf_rig_with_inner_pd(args: &RigDesignArgs, inner_pd: Option<&Path>) -> 
         "hinf_unreduced_checks": unreduced_checks.iter().map(check_json).collect::<Vec<_>>(),
         "sampled_loop_spectral_radius": sampled.iter().map(|(w, h, p)| serde_json::json!({"speed_rad_s": w, "hinf": h, "pd": p})).collect::<Vec<_>>(),
         "stability_onset": onsets,
+        "stable_bands_rad_s": band.iter().map(|(a, b)| [a, b]).collect::<Vec<_>>(),
+        "stable_band_grid": "0 to 628 rad/s every 2 rad/s",
+        "sensors": spec.sensors.iter().map(|s| s.station.clone()).collect::<Vec<_>>(),
+        "disturbance_stations": spec.disturbance_stations.clone(),
+        "hinf_least_damped": hinf_damping,
+        "pd_least_damped": pd_damping,
         "pd_controller": args.pd_controller.display().to_string(),
         "pd_checks": pd_checks.iter().map(check_json).collect::<Vec<_>>(),
     });
@@ -358,12 +429,13 @@ pub fn hinf_rig_with_inner_pd(args: &RigDesignArgs, inner_pd: Option<&Path>) -> 
             outer_order.unwrap_or(0)
         ));
     }
-    out.push_str("# Inputs: sensor axis signals (s5, s11 at axis_angle); outputs: bearing-axis currents. The FMU\n# discretises the continuous law by zero-order hold at sample_rate.\n");
+    let sensor_names: Vec<&str> = spec.sensors.iter().map(|s| s.station.as_str()).collect();
+    out.push_str(&format!("# Inputs: sensor axis signals ({} at axis_angle); outputs: bearing-axis currents. The FMU\n# discretises the continuous law by zero-order hold at sample_rate.\n", sensor_names.join(", ")));
     out.push_str("fmu = \"controller\"\n");
     out.push_str(&format!("model_name = \"Thesis rig H-infinity ({}), gamma {:.4}, {} states, {} Hz\"\n\n", args.preset, design.synthesis.gamma, k.order(), args.sample_rate));
     out.push_str(&format!("[model]\nsample_rate = {:?}\n\n", args.sample_rate));
-    for s in &pd_config.sensors {
-        out.push_str(&format!("[[model.sensors]]\nname = \"{}\"\naxis_angle = {:?}\n\n", s.name, s.axis_angle));
+    for s in &spec.sensors {
+        out.push_str(&format!("[[model.sensors]]\nname = \"{}\"\naxis_angle = {:?}\n\n", s.station, s.axis_angle));
     }
     for a in &pd_config.actuators {
         out.push_str(&format!("[[model.actuators]]\nname = \"{}\"\n\n", a.name));

@@ -54,7 +54,8 @@ usage:
       H-infinity synthesis (two Riccati equations, gamma iteration) on a generic augmented plant:
       JSON with A, B, C, D (arrays of rows) and the channel sizes nw, nu, nz, ny. Reports gamma,
       the closed loop's H-infinity norm computed independently, and the controller u = K y.
-  rotorfmu design hinf --rotor <rotor.toml> --preset hard|soft [--speed OMEGA] [--modes N]
+  rotorfmu design hinf --rotor <rotor.toml> --preset hard|soft|hard-static|soft-static [--speed OMEGA]
+           [--modes N (10)] [--sensors coupling,s5,s11,nde] [--disturbances disk1,disk2,disk3,disk4|none]
            [--order K] [--sample-rate HZ] [--check-modes M] [--pd <pd-controller.toml>]
            [--report <report.json>] [-o <controller.toml>] [--damping Z] [--check-damping Z]
            [--wy-corner HZ --wy-ratio B] [--wa-corner HZ] [--wa-ratio B] [--effort current|force]
@@ -132,7 +133,7 @@ struct Args {
 
 /// Options that take a value; anything else starting with `--` is a flag.
 const VALUE_OPTIONS: &[&str] = &[
-    "--speeds", "--csv", "--modes", "--plot", "--speed", "--from", "--to", "--freqs", "--rotor", "--preset", "--order", "--sample-rate",
+    "--speeds", "--csv", "--modes", "--plot", "--speed", "--from", "--to", "--freqs", "--rotor", "--preset", "--sensors", "--disturbances", "--order", "--sample-rate",
     "--check-modes", "--pd", "--inner-pd", "--report", "--wy-corner", "--wy-ratio", "--wa-corner", "--wa-ratio", "--effort", "--damping",
     "--check-damping", "--k-mb", "--d-mb", "--tau", "--pairs", "--k-i", "--k-s",
     // contact-modes
@@ -258,7 +259,16 @@ fn design_hinf_rig(args: &Args) -> Result<(), String> {
     let count = |name: &str| -> Result<Option<usize>, String> {
         o.get(name).map(|v| v.parse::<usize>().ok().filter(|&n| n > 0).ok_or_else(|| format!("{name} {v}: not a positive integer"))).transpose()
     };
-    let preset = o.get("--preset").ok_or_else(|| format!("design hinf --rotor: --preset hard|soft is required\n{USAGE}"))?;
+    // A comma-separated list of rotor stations; "none" for an empty one.
+    let station_list = |name: &str| -> Result<Option<Vec<String>>, String> {
+        match o.get(name).map(String::as_str) {
+            None => Ok(None),
+            Some("none") => Ok(Some(Vec::new())),
+            Some(v) if v.split(',').any(|s| s.trim().is_empty()) => Err(format!("{name} {v}: a comma-separated list of station names (or none)")),
+            Some(v) => Ok(Some(v.split(',').map(|s| s.trim().to_string()).collect())),
+        }
+    };
+    let preset = o.get("--preset").ok_or_else(|| format!("design hinf --rotor: --preset hard|soft|hard-static|soft-static is required\n{USAGE}"))?;
     let pd = o.get("--pd").map(PathBuf::from).unwrap_or_else(|| PathBuf::from("configs/rig-pd-controller.toml"));
     let report = o.get("--report").map(PathBuf::from);
     let plot = o.get("--plot").map(PathBuf::from);
@@ -295,6 +305,8 @@ fn design_hinf_rig(args: &Args) -> Result<(), String> {
         },
         design_damping: number("--damping", 0.0)?,
         check_damping: number("--check-damping", 0.0)?,
+        sensors: station_list("--sensors")?,
+        disturbances: station_list("--disturbances")?,
     }, inner_pd.as_deref())
 }
 

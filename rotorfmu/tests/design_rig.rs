@@ -28,6 +28,7 @@ fn spec() -> AmbPlantSpec {
         sensors: ["s5", "s11"].iter().map(|s| PlantSensor { station: s.to_string(), axis_angle: amb.axis_angle }).collect(),
         low_pass: true,
         modal_damping_ratio: 0.002,
+        disturbance_stations: Vec::new(),
     }
 }
 
@@ -66,7 +67,7 @@ fn design_command_writes_a_controller_and_a_consistent_report() {
     let (out, report, plot) = (dir.join("k.toml"), dir.join("k.json"), dir.join("k.png"));
     let output = Command::new(env!("CARGO_BIN_EXE_rotorfmu"))
         .current_dir(root())
-        .args(["design", "hinf", "--rotor", "configs/rig.toml", "--preset", "hard", "--speed", "151", "--modes", "18"])
+        .args(["design", "hinf", "--rotor", "configs/rig.toml", "--preset", "hard-static", "--speed", "151", "--modes", "18"])
         .args(["--damping", "0.002", "--check-damping", "0.002", "--check-modes", "30"])
         .arg("--report")
         .arg(&report)

@@ -21,7 +21,7 @@ fn main() {
     let pd = Controller::continuous_law(&pd_config).unwrap();
     let pd = StateSpace::new(pd.a, pd.b, pd.c, pd.d).unwrap();
     let spec = AmbPlantSpec::thesis_rig(0.0);
-    let weights = HinfWeights::preset("hard").unwrap();
+    let weights = HinfWeights::preset("hard-static").unwrap();
     let mut vertices: Vec<_> = [0.0, omega_max]
         .iter()
         .map(|&w| {

@@ -37,7 +37,7 @@ fn main() {
         .collect();
     let spec = AmbPlantSpec::thesis_rig(0.002);
     let loops: Vec<Mat<f64>> = if augmented {
-        let weights = HinfWeights::preset("hard").unwrap();
+        let weights = HinfWeights::preset("hard-static").unwrap();
         let mut plants: Vec<_> = SPEEDS.iter().map(|&w| augmented_plant(&plant_with_modes(&model, &spec, 18, w).unwrap(), &weights).unwrap()).collect();
         let scaling = balancing_scaling(&plants[0].sys.a);
         for p in &mut plants {

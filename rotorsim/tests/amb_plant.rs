@@ -21,6 +21,7 @@ fn rig_spec(low_pass: bool) -> AmbPlantSpec {
             .collect(),
         low_pass,
         modal_damping_ratio: 0.0,
+        disturbance_stations: Vec::new(),
     }
 }
 
@@ -164,7 +165,7 @@ fn augmented_plant_channels_are_the_weighted_plant() {
     let rotor = ReducedRotor::new(&model, Reduction::Modes(8)).unwrap();
     let spec = rig_spec(true);
     let plant = amb_plant(&rotor, &model, &spec, 151.0).unwrap();
-    let mut weights = HinfWeights::preset("hard").unwrap();
+    let mut weights = HinfWeights::preset("hard-static").unwrap();
     // A dynamic W_yi too, so both weight paths (static and first order) are exercised.
     weights.displacement = Weight { gain: 1000.0, corner: 2.0 * std::f64::consts::PI * 600.0, ratio: 10.0 };
     let aug = augmented_plant(&plant, &weights).unwrap();
@@ -204,7 +205,7 @@ fn inner_loop_plant_is_a_change_of_controller_variable() {
     use rotorsim::control::{hinf_synthesis, lft_lower, StateSpace};
     let model = rig();
     let spec = AmbPlantSpec::thesis_rig(0.0);
-    let mut p = augmented_plant(&plant_with_modes(&model, &spec, 4, 151.0).unwrap(), &HinfWeights::preset("hard").unwrap()).unwrap();
+    let mut p = augmented_plant(&plant_with_modes(&model, &spec, 4, 151.0).unwrap(), &HinfWeights::preset("hard-static").unwrap()).unwrap();
     // Physical units span 1e-4 m to 1e3 N: balanced first, as the design does.
     p.sys = rotorsim::control::amb_plant::scale_states(&p.sys, &rotorsim::control::amb_plant::balancing_scaling(&p.sys.a));
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig-pd-controller.toml")).unwrap();

@@ -21,14 +21,14 @@ const DAMPING: f64 = 0.002;
 
 fn plant_at(model: &RotorModel, speed: f64, scaling: &[f64]) -> AugmentedPlant {
     let spec = AmbPlantSpec::thesis_rig(DAMPING);
-    let mut p = augmented_plant(&plant_with_modes(model, &spec, MODES, speed).unwrap(), &HinfWeights::preset("hard").unwrap()).unwrap();
+    let mut p = augmented_plant(&plant_with_modes(model, &spec, MODES, speed).unwrap(), &HinfWeights::preset("hard-static").unwrap()).unwrap();
     p.sys = scale_states(&p.sys, scaling);
     p
 }
 
 fn rest_scaling(model: &RotorModel) -> Vec<f64> {
     let spec = AmbPlantSpec::thesis_rig(DAMPING);
-    let rest = augmented_plant(&plant_with_modes(model, &spec, MODES, 0.0).unwrap(), &HinfWeights::preset("hard").unwrap()).unwrap();
+    let rest = augmented_plant(&plant_with_modes(model, &spec, MODES, 0.0).unwrap(), &HinfWeights::preset("hard-static").unwrap()).unwrap();
     balancing_scaling(&rest.sys.a)
 }
 

@@ -20,7 +20,7 @@ const MODES: usize = 4;
 /// The augmented plant at `speed`, in the state scaling of the plant at rest (as `design lpv`).
 fn plant_at(model: &RotorModel, speed: f64, scaling: &[f64]) -> AugmentedPlant {
     let spec = AmbPlantSpec::thesis_rig(0.0);
-    let mut p = augmented_plant(&plant_with_modes(model, &spec, MODES, speed).unwrap(), &HinfWeights::preset("hard").unwrap()).unwrap();
+    let mut p = augmented_plant(&plant_with_modes(model, &spec, MODES, speed).unwrap(), &HinfWeights::preset("hard-static").unwrap()).unwrap();
     p.sys = scale_states(&p.sys, scaling);
     p
 }
@@ -35,7 +35,7 @@ fn interpolate(controllers: &[StateSpace], l: f64) -> StateSpace {
 fn the_rig_lpv_design_is_certified_and_holds_at_every_speed() {
     let model = rig();
     let spec = AmbPlantSpec::thesis_rig(0.0);
-    let rest = augmented_plant(&plant_with_modes(&model, &spec, MODES, 0.0).unwrap(), &HinfWeights::preset("hard").unwrap()).unwrap();
+    let rest = augmented_plant(&plant_with_modes(&model, &spec, MODES, 0.0).unwrap(), &HinfWeights::preset("hard-static").unwrap()).unwrap();
     let scaling = balancing_scaling(&rest.sys.a);
     let vertices = [plant_at(&model, 0.0, &scaling), plant_at(&model, OMEGA_MAX, &scaling)];
 
@@ -81,7 +81,7 @@ fn the_rig_lpv_design_is_certified_and_holds_at_every_speed() {
 fn vertices_that_differ_in_more_than_a_are_refused() {
     let model = rig();
     let spec = AmbPlantSpec::thesis_rig(0.0);
-    let rest = augmented_plant(&plant_with_modes(&model, &spec, MODES, 0.0).unwrap(), &HinfWeights::preset("hard").unwrap()).unwrap();
+    let rest = augmented_plant(&plant_with_modes(&model, &spec, MODES, 0.0).unwrap(), &HinfWeights::preset("hard-static").unwrap()).unwrap();
     let mut other = rest.clone();
     other.sys.b[(0, 0)] += 1.0;
     let err = riccati_lpv_synthesis(&[rest.clone(), other], &RiccatiLpvOptions::default()).unwrap_err();

@@ -15,7 +15,7 @@ use common::{rig, pd};
 fn compare(modes: usize, speed: f64, damping: f64) {
     let model = rig();
     let spec = AmbPlantSpec::thesis_rig(damping);
-    let options = AmbDesignOptions { modes, speed, weights: HinfWeights::preset("hard").unwrap(), order: None };
+    let options = AmbDesignOptions { modes, speed, weights: HinfWeights::preset("hard-static").unwrap(), order: None };
     let plain = design_amb_hinf(&model, &spec, &options).unwrap();
     let (inner, outer) = design_amb_hinf_inner_loop(&model, &spec, &options, &pd(), InnerFeedthrough::InController).unwrap();
     let full = design_amb_hinf_inner_loop(&model, &spec, &options, &pd(), InnerFeedthrough::InPlant);
@@ -80,7 +80,7 @@ fn rig_lpv_inner_plants_reach_the_riccati_optimum() {
     use rotorsim::control::hinf_synthesis;
     let model = rig();
     let spec = AmbPlantSpec::thesis_rig(0.0);
-    let weights = HinfWeights::preset("hard").unwrap();
+    let weights = HinfWeights::preset("hard-static").unwrap();
     let plain: Vec<_> = [0.0, 628.0].iter().map(|&w| augmented_plant(&plant_with_modes(&model, &spec, 4, w).unwrap(), &weights).unwrap()).collect();
     let mut inner: Vec<_> = plain.iter().map(|p| with_inner_loop(p, &pd()).unwrap()).collect();
     let scaling = balancing_scaling(&inner[0].sys.a);

@@ -305,6 +305,39 @@ pub fn loop_abscissa(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, spee
     Ok(cl.poles()?.iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max))
 }
 
+/// The least damped closed-loop pole below `max_hz` (poles with positive imaginary part below
+/// `2 pi max_hz`): `(damping ratio -Re/|p|, pole)`. `None` when there is no such pole.
+pub fn least_damped_below(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, speed: f64, controller: &StateSpace, max_hz: f64) -> Result<Option<(f64, faer::c64)>, String> {
+    let rotor = ReducedRotor::new(model, Reduction::Modes(modes))?;
+    let plant = amb_plant(&rotor, model, spec, speed)?;
+    let cl = balance_states(&closed_loop(&plant, controller)?);
+    let limit = 2.0 * std::f64::consts::PI * max_hz;
+    Ok(cl.poles()?.iter().filter(|p| p.im > 0.0 && p.im < limit).map(|p| (-p.re / p.norm(), *p)).fold(None, |acc: Option<(f64, faer::c64)>, x| match acc {
+        Some(a) if a.0 <= x.0 => Some(a),
+        _ => Some(x),
+    }))
+}
+
+/// The stable speeds of a grid: `(first, last)` of the longest run of consecutive grid speeds
+/// with a stable loop on the given model, containing `anchor` when the anchor speed is stable.
+pub fn stable_band(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, controller: &StateSpace, speeds: &[f64]) -> Result<Vec<(f64, f64)>, String> {
+    let mut runs: Vec<(f64, f64)> = Vec::new();
+    let mut open: Option<f64> = None;
+    let mut last = f64::NAN;
+    for &w in speeds {
+        if loop_abscissa(model, spec, modes, w, controller)? < 0.0 {
+            open.get_or_insert(w);
+            last = w;
+        } else if let Some(start) = open.take() {
+            runs.push((start, last));
+        }
+    }
+    if let Some(start) = open {
+        runs.push((start, last));
+    }
+    Ok(runs)
+}
+
 /// The speed between `stable_speed` (stable loop) and `unstable_speed` (unstable loop) where
 /// stability is lost, by bisection to `tolerance` rad/s; it assumes one crossing between them.
 pub fn stability_onset(

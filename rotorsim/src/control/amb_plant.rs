@@ -49,6 +49,11 @@ pub struct AmbPlantSpec {
     /// Modal damping ratio added to every elastic mode (`2 zeta omega_k` on the diagonal of the
     /// mass-normalised modal damping; rigid-body modes get none). 0 keeps the rotor as described.
     pub modal_damping_ratio: f64,
+    /// Stations where the augmented plant's disturbance forces act besides the actuator stations
+    /// (thesis 3.3.1: `W_d P_d`, "nodal disturbance forces"; the disks, where the unbalance
+    /// acts). They enter the design only (`augmented_plant`); the loop's `H` stays the response to
+    /// forces at the actuator stations.
+    pub disturbance_stations: Vec<String>,
 }
 
 impl AmbPlantSpec {
@@ -63,9 +68,31 @@ impl AmbPlantSpec {
             sensors: ["s5", "s11"].iter().map(|s| PlantSensor { station: s.to_string(), axis_angle: angle }).collect(),
             low_pass: true,
             modal_damping_ratio,
+            disturbance_stations: Vec::new(),
         }
     }
 }
+
+impl AmbPlantSpec {
+    /// The H-infinity designs' signals (thesis 3.3.1, footnote: "K considers all eight sensor
+    /// outputs while PD uses the four displacement signals at the magnetic bearings only"): the
+    /// four sensor planes, driven end (`coupling`, node 1), `s5`, `s11` and the non-driven end
+    /// (`nde`, node 15), along the bearing axes; the disturbance forces of `W_d P_d` at the two
+    /// AMB stations and at the four disks, where the unbalance acts ("minimises the maximum rotor
+    /// displacements due to unbalance forces", 3.3.3).
+    pub fn thesis_rig_hinf(modal_damping_ratio: f64) -> Self {
+        let mut spec = Self::thesis_rig(modal_damping_ratio);
+        let angle = spec.sensors[0].axis_angle;
+        spec.sensors = RIG_HINF_SENSORS.iter().map(|s| PlantSensor { station: s.to_string(), axis_angle: angle }).collect();
+        spec.disturbance_stations = RIG_HINF_DISTURBANCES.iter().map(|s| s.to_string()).collect();
+        spec
+    }
+}
+
+/// The sensor stations of [`AmbPlantSpec::thesis_rig_hinf`], in the controller's input order.
+pub const RIG_HINF_SENSORS: [&str; 4] = ["coupling", "s5", "s11", "nde"];
+/// The disturbance stations of [`AmbPlantSpec::thesis_rig_hinf`] besides the AMBs.
+pub const RIG_HINF_DISTURBANCES: [&str; 4] = ["disk1", "disk2", "disk3", "disk4"];
 
 /// The linear rotor-AMB plant; see the module documentation for the channel order.
 #[derive(Clone, Debug)]
@@ -77,6 +104,9 @@ pub struct AmbPlant {
     pub k_i: Vec<f64>,
     /// `k_s` of each actuator.
     pub k_s: Vec<f64>,
+    /// Input columns of the forces at `AmbPlantSpec::disturbance_stations` (z, y each), for the
+    /// augmented plant.
+    pub extra_disturbance: Mat<f64>,
 }
 
 /// `R(a)`: station (z, y) to axes (1, 2), the convention of `AmbParameters::to_bearing_axes`.
@@ -152,7 +182,13 @@ pub fn amb_plant(rotor: &ReducedRotor, model: &RotorModel, spec: &AmbPlantSpec, 
         c.as_mut().submatrix_mut(2 * s, 0, 2, n).copy_from(y.as_ref());
     }
     let d = zeros(2 * ns + 2 * na, 4 * na);
+    let mut extra_disturbance = zeros(order, 2 * spec.disturbance_stations.len());
+    for (j, station) in spec.disturbance_stations.iter().enumerate() {
+        let phi_t = t(&station_rows(rotor, model, station)?);
+        extra_disturbance.as_mut().submatrix_mut(n, 2 * j, n, 2).copy_from(phi_t.as_ref());
+    }
     Ok(AmbPlant {
+        extra_disturbance,
         sys: StateSpace::new(a, b, c, d)?,
         actuators: na,
         sensors: ns,
@@ -231,34 +267,53 @@ pub struct HinfWeights {
 }
 
 impl HinfWeights {
-    /// The presets of docs/CONTROL.md: `hard` (3.33) and `soft` (3.34) as read there.
+    /// The presets of docs/CONTROL.md, "Weights".
+    /// - `hard` (3.33) and `soft` (3.34): the reading the rig's designs use. `W_d`, `W_n` static
+    ///   as printed; `W_yi` and `W_a` "diagonal first order transfer functions" of template
+    ///   (3.25). `W_yi = 1000 (s/(2 pi 100) + 1) / (s/(2 pi 1000) + 1)`: the OCR's `2 pi 1000`
+    ///   read as its pole, rising ten times so that `W_yi W_n` (0.3 at low frequency, Fig. 2.16's
+    ///   30 % model error) grows to 3 where the unmodelled bending modes lie (3.30). `W_a` with its
+    ///   zero at the OCR's corner (hard `2 pi 1000`, soft `2 pi 250`), ten times higher above a
+    ///   decade: the effort penalty that makes the controller roll off.
+    /// - `hard-static` and `soft-static`: the first reading (static `W_yi = 1000`, `W_a`'s pole two
+    ///   decades above its zero), kept for the designs and tests built on it (the LPV designs).
     pub fn preset(name: &str) -> Result<Self, String> {
         let two_pi = 2.0 * std::f64::consts::PI;
-        let displacement = Weight::constant(1000.0);
         let noise = Weight::constant(3e-4);
+        let rising = Weight { gain: 1000.0, corner: two_pi * PRESET_DISPLACEMENT_ZERO_HZ, ratio: PRESET_DISPLACEMENT_RATIO };
+        let effort = |gain: f64, corner_hz: f64, ratio: f64| Weight { gain, corner: two_pi * corner_hz, ratio };
+        let weights = |disturbance: f64, displacement: Weight, effort: Weight| HinfWeights {
+            disturbance: Weight::constant(disturbance),
+            noise,
+            displacement,
+            effort,
+            effort_signal: EffortSignal::Force,
+        };
         match name {
-            "hard" => Ok(HinfWeights {
-                disturbance: Weight::constant(120.0),
-                noise,
-                displacement,
-                effort: Weight { gain: 6e-5, corner: two_pi * 1000.0, ratio: PRESET_EFFORT_RATIO },
-                effort_signal: EffortSignal::Force,
-            }),
-            "soft" => Ok(HinfWeights {
-                disturbance: Weight::constant(80.0),
-                noise,
-                displacement,
-                effort: Weight { gain: 1.8e-4, corner: two_pi * 250.0, ratio: PRESET_EFFORT_RATIO },
-                effort_signal: EffortSignal::Force,
-            }),
-            other => Err(format!("unknown weight preset \"{other}\" (hard, soft)")),
+            "hard" => Ok(weights(120.0, rising, effort(6e-5, 1000.0, PRESET_EFFORT_RATIO))),
+            "soft" => Ok(weights(80.0, rising, effort(1.8e-4, 250.0, PRESET_EFFORT_RATIO))),
+            "hard-static" => Ok(weights(120.0, Weight::constant(1000.0), effort(6e-5, 1000.0, STATIC_PRESET_EFFORT_RATIO))),
+            "soft-static" => Ok(weights(80.0, Weight::constant(1000.0), effort(1.8e-4, 250.0, STATIC_PRESET_EFFORT_RATIO))),
+            other => Err(format!("unknown weight preset \"{other}\" (hard, soft, hard-static, soft-static)")),
         }
+    }
+
+    /// Whether the preset is one of the static-`W_yi` first reading (designed with the inner
+    /// sensors only, as before the eight-signal reading).
+    pub fn is_static_preset(name: &str) -> bool {
+        name.ends_with("-static")
     }
 }
 
+/// Zero of the presets' rising `W_yi` [Hz] (its pole is ten times higher, the OCR's 1000 Hz).
+pub const PRESET_DISPLACEMENT_ZERO_HZ: f64 = 100.0;
+/// High- to low-frequency gain ratio of the presets' `W_yi`.
+pub const PRESET_DISPLACEMENT_RATIO: f64 = 10.0;
 /// High- to low-frequency gain ratio `b` of the presets' `W_a` (docs/CONTROL.md: the OCR lost
-/// the pole; it sets how hard the effort is penalised above the operating range).
-pub const PRESET_EFFORT_RATIO: f64 = 100.0;
+/// the second corner; it sets how hard the effort is penalised above the operating range).
+pub const PRESET_EFFORT_RATIO: f64 = 10.0;
+/// `b` of `W_a` in the `*-static` presets.
+pub const STATIC_PRESET_EFFORT_RATIO: f64 = 100.0;
 
 /// Block-diagonal (parallel, unconnected) composition.
 pub fn append(systems: &[&StateSpace]) -> StateSpace {
@@ -333,8 +388,28 @@ pub fn augmented_plant(plant: &AmbPlant, weights: &HinfWeights) -> Result<Augmen
         p[(q_y + k, out_y + k)] = 1.0; // measurement = displacement + weighted noise
         p[(q_y + k, out_wn + k)] = 1.0;
     }
-    let sys = interconnect(&s, &m, &nn, &p, &q)?;
-    AugmentedPlant::new(sys, nd + ny, nd, ny + nd, ny)
+    let mut sys = interconnect(&s, &m, &nn, &p, &q)?;
+    let nx = plant.extra_disturbance.ncols();
+    if nx > 0 {
+        // Forces at the extra disturbance stations, weighted by the same static W_d, inserted
+        // after w_n (before the controls): inputs [w_d; w_n; w_x; i].
+        if !weights.disturbance.is_static() {
+            return Err("disturbance stations besides the actuators need a static W_d".into());
+        }
+        let (order, width) = (sys.order(), sys.inputs());
+        let mut b = zeros(order, width + nx);
+        let mut d = zeros(sys.outputs(), width + nx);
+        let w_cols = nd + ny;
+        b.as_mut().submatrix_mut(0, 0, order, w_cols).copy_from(sys.b.as_ref().submatrix(0, 0, order, w_cols));
+        d.as_mut().submatrix_mut(0, 0, sys.outputs(), w_cols).copy_from(sys.d.as_ref().submatrix(0, 0, sys.outputs(), w_cols));
+        // The plant's states come first in the composed system (append puts plant.sys first).
+        let plant_order = plant.sys.order();
+        b.as_mut().submatrix_mut(0, w_cols, plant_order, nx).copy_from(scale(&plant.extra_disturbance, weights.disturbance.gain).as_ref());
+        b.as_mut().submatrix_mut(0, w_cols + nx, order, nd).copy_from(sys.b.as_ref().submatrix(0, w_cols, order, nd));
+        d.as_mut().submatrix_mut(0, w_cols + nx, sys.outputs(), nd).copy_from(sys.d.as_ref().submatrix(0, w_cols, sys.outputs(), nd));
+        sys = StateSpace { b, d, ..sys };
+    }
+    AugmentedPlant::new(sys, nd + ny + nx, nd, ny + nd, ny)
 }
 
 /// The plant with its sensor outputs also as measurement: inputs `[d; i]`, outputs `[y; r_b; y]`,

@@ -207,9 +207,15 @@ pub(super) fn normalise(p: &AugmentedPlant) -> Result<Normalised, String> {
 /// (a damping ratio of 1e-8; rotor modes have 1e-4 and more) or within rounding of zero,
 /// `100 eps |m|_F`. A threshold relative to `|m|` alone flagged the bending modes of the flexible
 /// rotor fixture, whose Hamiltonian has norm 9e9 from the weights' fast poles.
+/// The eigenvalues and the floor are taken after a diagonal (Osborne) balancing of `m`, which
+/// leaves the eigenvalues unchanged: a dynamic displacement weight puts `C1'C1` entries of 1e15
+/// into the rig's Hamiltonian, and a floor on the unbalanced norm (66 there) flagged every
+/// lightly damped rotor mode as an imaginary-axis zero.
 fn has_imaginary_axis_eigenvalue(m: &Mat<f64>) -> Result<bool, String> {
+    let t = super::amb_plant::balancing_scaling(m);
+    let m = Mat::<f64>::from_fn(m.nrows(), m.ncols(), |r, c| m[(r, c)] * t[c] / t[r]);
     let ev = m.eigenvalues().map_err(|e| format!("eigenvalues failed: {e:?}"))?;
-    let floor = 100.0 * f64::EPSILON * fro(m);
+    let floor = 100.0 * f64::EPSILON * fro(&m);
     Ok(ev.iter().any(|l| l.re.abs() <= 1e-8 * l.norm() + floor))
 }
 

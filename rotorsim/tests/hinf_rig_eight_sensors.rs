@@ -1,0 +1,141 @@
+//! The rig's H-infinity designs on the thesis's signals (issue 18, docs/CONTROL.md "The
+//! eight-signal designs"): all four sensor planes, disturbances at the AMBs and the disks, the
+//! first-order `W_yi` and `W_a` of the `hard` and `soft` presets, 10 design modes (the thesis's
+//! "first 5 modes" per plane). Every loop is checked on the 40-mode rotor with its internal
+//! damping and 0.2 % modal damping, the AMB low-pass, continuous and sampled at 8192 Hz.
+
+use rotorsim::control::amb_design::{check_loop_with, design_amb_hinf, least_damped_below, loop_abscissa, sampled_spectral_radius, stability_onset, AmbDesignOptions};
+use rotorsim::control::amb_plant::{AmbPlantSpec, HinfWeights};
+use rotorsim::control::StateSpace;
+use rotorsim::rotor::RotorModel;
+
+mod common;
+use common::{pd, rig};
+
+const MODES: usize = 10;
+const CHECK_MODES: usize = 40;
+const DAMPING: f64 = 0.002;
+
+fn design(model: &RotorModel, preset: &str, speed: f64, order: Option<usize>) -> StateSpace {
+    let options = AmbDesignOptions { modes: MODES, speed, weights: HinfWeights::preset(preset).unwrap(), order };
+    let d = design_amb_hinf(model, &AmbPlantSpec::thesis_rig_hinf(DAMPING), &options).unwrap();
+    println!("{preset} at {speed} rad/s: gamma {:.4}, order {}", d.synthesis.gamma, d.controller.order());
+    d.controller
+}
+
+fn check() -> AmbPlantSpec {
+    AmbPlantSpec::thesis_rig_hinf(DAMPING)
+}
+
+/// The rig's PD (inner sensors only) as a controller of the eight-signal plant: zero columns for
+/// the end sensors, so its `H` is measured on the same outputs.
+fn pd_on_eight_signals() -> StateSpace {
+    let k = pd();
+    let spec = check();
+    let mut b = faer::Mat::<f64>::zeros(k.order(), 2 * spec.sensors.len());
+    let mut d = faer::Mat::<f64>::zeros(k.outputs(), 2 * spec.sensors.len());
+    for (i, name) in ["s5", "s11"].iter().enumerate() {
+        let j = spec.sensors.iter().position(|s| s.station == *name).unwrap();
+        for axis in 0..2 {
+            for r in 0..k.order() {
+                b[(r, 2 * j + axis)] = k.b[(r, 2 * i + axis)];
+            }
+            for r in 0..k.outputs() {
+                d[(r, 2 * j + axis)] = k.d[(r, 2 * i + axis)];
+            }
+        }
+    }
+    StateSpace { b, d, ..k }
+}
+
+fn worst_over(model: &RotorModel, k: &StateSpace, speeds: impl Iterator<Item = f64>) -> (f64, f64) {
+    speeds.map(|w| (loop_abscissa(model, &check(), CHECK_MODES, w, k).unwrap(), w)).fold((f64::NEG_INFINITY, f64::NAN), |a, b| if b.0 > a.0 { b } else { a })
+}
+
+/// Thesis 3.4.3: the 151 rad/s designs "stable at all rotational speeds reached" in the 2-30 Hz
+/// run-up. Ours hold on all of [0, 628] rad/s (grid every 4 rad/s), with every closed-loop mode
+/// below 100 Hz (the rigid-body and first two bending pairs) damped at least 5 % on the run-up's
+/// band; the hard design's peak of H below PD's; sampled at 8192 Hz, stable.
+#[test]
+fn the_151_rad_s_designs_hold_over_the_whole_speed_range() {
+    let model = rig();
+    let pd = pd_on_eight_signals();
+    let pd_peak = check_loop_with(&model, &check(), CHECK_MODES, 151.0, &pd, false).unwrap().peak_h;
+    for preset in ["hard", "soft"] {
+        let k = design(&model, preset, 151.0, None);
+        // The thesis ran 32-40 states: 20 rotor, 4 low-pass, 8 W_yi, 4 W_a.
+        assert_eq!(k.order(), 36);
+        let (worst, at) = worst_over(&model, &k, (0..=157).map(|i| 4.0 * i as f64));
+        println!("{preset}: worst max Re {worst:.3} at {at} rad/s");
+        assert!(worst < 0.0, "{preset}: unstable at {at} rad/s (max Re {worst})");
+        for w in [10.0, 50.0, 100.0, 151.0, 190.0] {
+            let (zeta, p) = least_damped_below(&model, &check(), CHECK_MODES, w, &k, 100.0).unwrap().unwrap();
+            println!("{preset} at {w}: least damped below 100 Hz {zeta:.4} ({:.1} Hz)", p.im / std::f64::consts::TAU);
+            assert!(zeta >= 0.05, "{preset} at {w} rad/s: damping ratio {zeta} at {:.1} Hz", p.im / std::f64::consts::TAU);
+        }
+        let peak = check_loop_with(&model, &check(), CHECK_MODES, 151.0, &k, false).unwrap().peak_h;
+        println!("{preset}: peak sigma(H) {peak:.4e} m/N (PD {pd_peak:.4e})");
+        if preset == "hard" {
+            assert!(peak < pd_peak, "hard: peak of H {peak} not below PD's {pd_peak}");
+        }
+        for w in [0.0, 151.0, 314.0] {
+            let rho = sampled_spectral_radius(&model, &check(), CHECK_MODES, w, &k, 8192.0).unwrap();
+            assert!(rho < 1.0, "{preset} sampled at 8192 Hz, {w} rad/s: spectral radius {rho}");
+        }
+    }
+}
+
+/// Thesis 3.7.3: a controller designed for -176 rad/s ran stable at +176 rad/s. Ours: designed
+/// for -151 and -176 rad/s, stable at +151 and +176 rad/s, and the designs of -176 rad/s stable
+/// beyond the thesis's onset of instability (a detuning of about 380 rad/s).
+#[test]
+fn the_detuned_designs_are_stable_at_the_opposite_speed() {
+    let model = rig();
+    for preset in ["hard", "soft"] {
+        for design_speed in [-151.0, -176.0] {
+            let k = design(&model, preset, design_speed, None);
+            let a = loop_abscissa(&model, &check(), CHECK_MODES, -design_speed, &k).unwrap();
+            println!("{preset} designed at {design_speed}, run at {}: max Re {a:.3}", -design_speed);
+            assert!(a < 0.0, "{preset} designed at {design_speed} rad/s is unstable at {} rad/s ({a})", -design_speed);
+        }
+    }
+    // Where the detuning breaks it: the first unstable speed above +176 rad/s, to 1 rad/s.
+    for preset in ["hard", "soft"] {
+        let k = design(&model, preset, -176.0, None);
+        let (worst, at) = worst_over(&model, &k, (0..=157).map(|i| 4.0 * i as f64));
+        let onset = if worst < 0.0 { f64::INFINITY } else { stability_onset(&model, &check(), CHECK_MODES, &k, 176.0, at, 1.0).unwrap() };
+        println!("{preset} of -176 rad/s: stable from -176 up to {onset:.0} rad/s (detuning {:.0} rad/s)", onset + 176.0);
+        assert!(onset + 176.0 >= 380.0, "{preset} of -176 rad/s: unstable from {onset} rad/s");
+    }
+}
+
+/// Thesis 3.3.3's nominal designs at rest: stable from 0 up, over the whole range.
+#[test]
+fn the_rest_designs_hold_from_zero_up() {
+    let model = rig();
+    for preset in ["hard", "soft"] {
+        let k = design(&model, preset, 0.0, None);
+        let (worst, at) = worst_over(&model, &k, (0..=157).map(|i| 4.0 * i as f64));
+        println!("{preset} of 0 rad/s: worst max Re {worst:.3} at {at} rad/s");
+        assert!(worst < 0.0, "{preset} of 0 rad/s: unstable at {at} rad/s ({worst})");
+    }
+}
+
+/// Thesis 3.4: Hankel reduction of the controllers to 24-28 states "without loss of
+/// performance". The 28-state balanced truncation keeps stability over the whole range and the
+/// peak of H within 10 % of the full order's.
+#[test]
+fn the_28_state_reductions_keep_stability_and_performance() {
+    let model = rig();
+    for preset in ["hard", "soft"] {
+        let full = design(&model, preset, 151.0, None);
+        let reduced = design(&model, preset, 151.0, Some(28));
+        assert_eq!(reduced.order(), 28);
+        let (worst, at) = worst_over(&model, &reduced, (0..=78).map(|i| 8.0 * i as f64));
+        assert!(worst < 0.0, "{preset} reduced to 28: unstable at {at} rad/s ({worst})");
+        let peak = |k: &StateSpace| check_loop_with(&model, &check(), CHECK_MODES, 151.0, k, false).unwrap().peak_h;
+        let (pf, pr) = (peak(&full), peak(&reduced));
+        println!("{preset}: peak sigma(H) full {pf:.4e}, 28 states {pr:.4e}");
+        assert!((pr - pf).abs() <= 0.1 * pf, "{preset}: reduction moved the peak of H from {pf} to {pr}");
+    }
+}
