@@ -130,9 +130,13 @@ fn scheduled(method: &str, vertices: &[AugmentedPlant], options: &std::collectio
     }
 }
 
+/// `--method lmi` in a build without the `lmi` feature (Clarabel and the system OpenBLAS).
+const NO_LMI: &str = "design lpv: --method lmi (the default for vertex files) needs the LMI solver, which this build of rotorfmu leaves out: rebuild with `cargo build --release -p rotorfmu --features lmi` (needs Debian's libopenblas-dev), or use --method riccati or central";
+
 /// `--method`: `lmi`, `riccati` or `central`, or the default.
 fn method<'a>(options: &'a std::collections::HashMap<&str, String>, default: &'a str) -> Result<&'a str, String> {
     match options.get("--method").map(String::as_str).unwrap_or(default) {
+        "lmi" if !cfg!(feature = "lmi") => Err(NO_LMI.to_string()),
         m @ ("lmi" | "riccati" | "central") => Ok(m),
         other => Err(format!("design lpv: --method {other}: lmi, riccati or central")),
     }

@@ -177,8 +177,10 @@ fn design_pd_reproduces_the_rig_pd_gains() {
 /// rotorsim-lmi/tests/lmi_synthesis.rs): the report's scheduled loop is stable at every one of
 /// the 21 segment points, with its norm (Hamiltonian bisection, independent of the LMIs) at most
 /// the certified gamma and the common Lyapunov matrix certifying each point; bad input fails
-/// with a message naming the file or the matrix.
+/// with a message naming the file or the matrix. Needs the `lmi` feature (scripts/test turns it
+/// on); the default build's answer is the next test.
 #[test]
+#[cfg(feature = "lmi")]
 fn design_lpv_certifies_the_scheduled_loop_and_refuses_bad_vertices() {
     let dir = std::env::temp_dir().join(format!("rotorfmu-lpv-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -227,6 +229,22 @@ fn design_lpv_certifies_the_scheduled_loop_and_refuses_bad_vertices() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && stderr.contains("medium"), "{stderr}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Without the `lmi` feature (the default build, the one scripts/build-fmus makes): `--method lmi`,
+/// and the vertex-file form whose default it is, fail at once saying to rebuild with the
+/// feature, not as an unknown option (`--rotor` goes through the same check of `--method`); the
+/// other methods are tested in either build.
+#[test]
+#[cfg(not(feature = "lmi"))]
+fn design_lpv_lmi_without_the_lmi_feature_says_to_rebuild_with_it() {
+    let fixture = concat!(env!("CARGO_MANIFEST_DIR"), "/../rotorsim/tests/data/hinf/siso_textbook.json");
+    for args in [vec!["design", "lpv", fixture, fixture], vec!["design", "lpv", fixture, fixture, "--method", "lmi"]] {
+        let out = rotorfmu(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(stderr.contains("--features lmi") && !stderr.contains("unknown option"), "{args:?}: {stderr}");
+    }
 }
 
 /// `design lpv --rotor` (Riccati method, 4 modes, checked on the design model): the report's

@@ -271,6 +271,7 @@ mod tests {
     /// of any quadratic function is at most the largest real part, -1). So the bisection must
     /// end within its resolution below 1.
     #[test]
+    #[cfg(feature = "sdp")] // Clarabel
     fn a_pair_with_a_known_common_function_and_decay_rate() {
         let a0 = m2([[-1.0, 3.0], [-3.0, -1.0]]);
         let a1 = m2([[-1.0, -10.0], [10.0, -1.0]]);
@@ -311,6 +312,7 @@ mod tests {
     /// `A0 A1 = [1 + a^2, -a; -a, 1]` has positive eigenvalues here (det 1, trace 102), so the
     /// nonexistence test is the SDP's failure, checked independently.
     #[test]
+    #[cfg(feature = "sdp")] // Clarabel
     fn a_pair_with_an_unstable_midpoint_has_none() {
         let a0 = m2([[-1.0, 10.0], [0.0, -1.0]]);
         let a1 = t(&a0);
@@ -328,6 +330,7 @@ mod tests {
     /// negative real eigenvalue, so no common function, although the convex combinations
     /// (stiffness between 1 and k, damping e) are all stable.
     #[test]
+    #[cfg(feature = "sdp")] // Clarabel
     fn a_negative_real_eigenvalue_of_the_product_excludes_a_common_function() {
         let e = 0.1;
         let a0 = m2([[0.0, 1.0], [-1.0, -e]]);

@@ -5,11 +5,14 @@
 //! takes the scaled upper triangle (column by column, off-diagonal entries times sqrt 2), so an
 //! LMI becomes `s = svec(M0) + sum_k x_k svec(M_k)`: `b = svec(M0)`, `A[:, k] = -svec(M_k)`.
 
+#[cfg(feature = "sdp")]
 use clarabel::algebra::CscMatrix;
+#[cfg(feature = "sdp")]
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use faer::Mat;
 
 /// One LMI `M0 + sum_k x_k M_k >= 0`, each `M_k` as its nonzero entries of `svec(M_k)`.
+#[cfg_attr(not(feature = "sdp"), allow(dead_code))] // read by the solver only
 struct Lmi {
     constant: Mat<f64>,
     terms: Vec<(usize, Vec<(usize, f64)>)>,
@@ -18,6 +21,9 @@ struct Lmi {
 /// A sparse symmetric matrix by its upper triangle: `(i, j, value)` with `i <= j` stands for
 /// the entries `(i, j)` and `(j, i)`. Repeated positions add up.
 pub type SparseSymmetric = Vec<(usize, usize, f64)>;
+
+/// What [`Sdp::solve`] says when the crate is built without its `sdp` feature.
+pub const NO_SOLVER: &str = "the SDP solver (Clarabel, linking the system OpenBLAS) is not built in: rebuild with the `sdp` feature of rotorsim-lmi (`--features lmi` of rotorfmu)";
 
 /// Variables, cost and LMIs of one semidefinite program.
 #[derive(Default)]
@@ -129,6 +135,14 @@ impl Sdp {
         self.lmis.push(Lmi { constant, terms });
     }
 
+    /// Without the `sdp` feature (Clarabel and the system OpenBLAS are not built in): an error
+    /// that says so.
+    #[cfg(not(feature = "sdp"))]
+    pub fn solve(&self, _verbose: bool) -> Result<SdpSolution, String> {
+        Err(NO_SOLVER.to_string())
+    }
+
+    #[cfg(feature = "sdp")]
     pub fn solve(&self, verbose: bool) -> Result<SdpSolution, String> {
         let (mut rows, mut cols, mut vals) = (Vec::new(), Vec::new(), Vec::new());
         let mut b = Vec::new();
@@ -177,7 +191,7 @@ fn svec(m: &Mat<f64>) -> Vec<f64> {
     out
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "sdp"))]
 mod tests {
     use super::*;
 
