@@ -7,8 +7,14 @@ held speed Omega, balanced, and at t_loss the non-driven-end disk (disk4, docs/R
 The main job (`scripts/run-rig` runs this file after building the FMUs and SSPs):
 
     .venv/bin/python scripts/rig_scenarios.py [--system target/ssp/rig_pd.ssp] [--omega 125]
-        [--duration 2] [--mass-loss-time 0.5] [--out target/run-rig]
+        [--duration 2] [--mass-loss-time 0.5] [--out target/run-rig] [--runner rotorfmu|libcosim]
+        [--check-libcosim]
 
+steps the SSP with the project's own master, target/release/rotorfmu simulate (about 20x real
+time, whole process; run_mass_loss_native), which gives libcosim's numbers to the bit
+(--check-libcosim runs libcosim as well and compares; tests/test_main_job.py), or with
+--runner libcosim in libcosim stepped from Python (run_mass_loss, below 1x: one Python call and
+observer read per 0.1 ms step; what the scenario scripts use, with their per-step inputs), and
 writes mass_loss.csv (time, sensor, bearing and non-driven-end displacements rz/ry, the four
 coil currents), displacement.png (over time) and orbits.png (ry against rz before and after the
 mass loss) into the output folder, and prints the real-time factor, whether the non-driven end
@@ -22,7 +28,9 @@ import csv
 import io
 import math
 import re
+import subprocess
 import sys
+import tempfile
 import time
 import tomllib
 import zipfile
@@ -259,6 +267,7 @@ class MassLossRun:
     reason: str = ""
     extra: dict = field(default_factory=dict)
     contact_force: object = None  # [N] the radial force at the auxiliary bearing per step; None without one
+    runner: str = "libcosim"  # or "rotorfmu simulate" (run_mass_loss_native)
 
     def column(self, name):
         return self.values[:, COLUMNS.index(name)]
@@ -364,6 +373,116 @@ def run_mass_loss(system=DEFAULT_SYSTEM, omega=125.0, duration=2.0, mass_loss_ti
                        contact_force=contact)
 
 
+def ssp_component_variables(ssp_path):
+    """{instance name: the variable names of its FMU} of an SSP archive, read from each
+    component's own modelDescription.xml inside it (as speed_inputs), without loading anything."""
+    import xml.etree.ElementTree as ET
+
+    with zipfile.ZipFile(ssp_path) as archive:
+        ssd = ET.fromstring(archive.read("SystemStructure.ssd"))
+        local = lambda element: element.tag.rsplit("}", 1)[-1]  # noqa: E731
+        found = {}
+        for component in (c for c in ssd.iter() if local(c) == "Component"):
+            with zipfile.ZipFile(io.BytesIO(archive.read(component.get("source")))) as fmu:
+                description = ET.fromstring(fmu.read("modelDescription.xml"))
+            found[component.get("name")] = {v.get("name") for v in description.iter("ScalarVariable")}
+    return found
+
+
+def _rows_written(path, state):
+    """Lines appended to the file at `path` since the last call (state: [offset, lines])."""
+    try:
+        with open(path, "rb") as fh:
+            fh.seek(state[0])
+            chunk = fh.read()
+    except FileNotFoundError:
+        return state[1]
+    state[0] += len(chunk)
+    state[1] += chunk.count(b"\n")
+    return state[1]
+
+
+def run_mass_loss_native(system=DEFAULT_SYSTEM, omega=125.0, duration=2.0, mass_loss_time=0.5, mass_loss=MASS_LOSS_KG_M,
+                         progress=True, rotorfmu=ROOT / "target" / "release" / "rotorfmu"):
+    """run_mass_loss on the same SSP archive, stepped and recorded by the project's own master,
+    `rotorfmu simulate` (docs/SYSTEMS.md), instead of libcosim driven one step at a time from
+    Python. The same FMUs, the same 0.1 ms step, the same Jacobi exchange, the same communication
+    points and step sizes, and the changes before the same steps (every speed input before the
+    first, disk4's eccentricity before the step that starts at the loss: --change, as the
+    override manipulator in libcosim), so the same numbers to the last bit (tests/test_simulate.py
+    for the force pulse, tests/test_main_job.py for this experiment, both against libcosim). The
+    run has the same stops: it is cut after the first step that leaves the air gap or gives a
+    non-finite value, status "unstable"; if the runner itself fails (an FMU refused a step), the
+    experiment is run again in libcosim (run_mass_loss), whose report names the step. The
+    real-time factor is that of the whole runner process (unpacking, loading and the rotor FMU's
+    modal reduction included); the runner's own figure, from initialization on, is in
+    run.extra["stepping_real_time_factor"]."""
+    ssp = Path(system)
+    variables = ssp_component_variables(ssp)
+    controllers = sorted(set(variables) - BEARING_INSTANCES)
+    if len(controllers) != 1 or not BEARING_INSTANCES <= set(variables):
+        raise ValueError(f"{ssp}: expected instances rotor, amb_de, amb_nde and one controller, found {sorted(variables)}")
+    problems = rig_wiring_problems(ssp, controllers[0])
+    if problems:
+        raise ValueError("\n".join(problems))
+    if not 0.0 <= mass_loss_time < duration:
+        raise ValueError(f"the mass loss at {mass_loss_time} s is not within the run of {duration} s")
+    if not Path(rotorfmu).is_file():
+        print(f"{rotorfmu}: not built (scripts/build-fmus); running in libcosim", file=sys.stderr)
+        return run_mass_loss(ssp, omega, duration, mass_loss_time, mass_loss, progress)
+    controller = controllers[0]
+    dt = ssp_step_seconds(ssp)
+    steps = int(round(duration / dt))
+    loss_step = int(round(mass_loss_time / dt))
+    eccentricity = mass_loss / disk_mass(MASS_LOSS_DISK)
+    has_aux_bearing = CONTACT_FORCE in variables["rotor"]
+    record = [f"rotor.{o}" for o in ROTOR_OUTPUTS] + [f"{controller}.{c}" for c in CURRENTS] + \
+        ([f"rotor.{CONTACT_FORCE}"] if has_aux_bearing else [])
+    label = f"{ssp.stem} {omega:g} rad/s" if progress else None
+    with tempfile.TemporaryDirectory(prefix="rig-scenarios-") as tmp:
+        out = Path(tmp) / "run.csv"
+        command = [str(rotorfmu), "simulate", str(ssp), "--stop", repr(steps * dt), "--out", str(out), "--record", ",".join(record),
+                   *speed_change_args(ssp, 0.0, omega), "--change", f"{loss_step * dt!r}:rotor.{MASS_LOSS_DISK}.eps={eccentricity!r}"]
+        bar = ProgressBar(steps, label) if label else None
+        start = time.perf_counter()
+        with subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True) as proc:
+            if bar:
+                state = [0, 0]
+                while proc.poll() is None:
+                    bar.update(min(max(_rows_written(out, state) - 2, 0), steps))  # header and row 0 first
+                    time.sleep(0.02)
+            stderr = proc.communicate()[1]
+        wall = time.perf_counter() - start
+        if proc.returncode != 0:
+            if bar:
+                bar.close()
+            print(f"rotorfmu simulate failed ({stderr.strip()}); running in libcosim", file=sys.stderr)
+            return run_mass_loss(ssp, omega, duration, mass_loss_time, mass_loss, progress)
+        table = np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2)
+    if bar:
+        bar.update(steps)
+        bar.close()
+    assert table.shape == (steps + 1, 1 + len(record)), (table.shape, steps)
+    table = table[1:, 1:]  # row 0 is after initialization; libcosim's first row is after step 1
+    values, contact = table[:, : len(COLUMNS)], (table[:, len(COLUMNS)] if has_aux_bearing else None)
+    # The stops of record_steps, after the fact: the first row that is not finite or leaves the air gap.
+    status, reason, done = "ok", "", steps
+    displacements = np.abs(values[:, : len(ROTOR_OUTPUTS)])
+    bad = ~np.all(np.isfinite(values), axis=1) | (np.nan_to_num(displacements, nan=np.inf).max(axis=1) > AIR_GAP)
+    if bad.any():
+        k = int(np.argmax(bad))
+        done, status = k + 1, "unstable"
+        if not np.all(np.isfinite(values[k])):
+            reason = f"non-finite value at t = {(k + 1) * dt:.4f} s"
+        else:
+            worst = ROTOR_OUTPUTS[int(displacements[k].argmax())]
+            reason = f"{worst} beyond the {AIR_GAP * 1e3:g} mm air gap at t = {(k + 1) * dt:.4f} s"
+    match = re.search(r"\(([0-9.]+)x real time\)", stderr)
+    extra = {"stepping_real_time_factor": float(match.group(1)) if match else float("nan")}
+    return MassLossRun(ssp.stem, omega, duration, mass_loss_time, eccentricity, dt * np.arange(1, done + 1), values[:done], wall,
+                       status, reason, extra=extra, contact_force=None if contact is None else contact[:done], runner="rotorfmu simulate")
+
+
 def write_csv(run, path):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -429,7 +548,9 @@ def plot_orbits(run, path):
 
 def summary(run, stations=("s5", "s11", "nde")):
     lines = [f"{run.system}, Omega = {run.omega:g} rad/s: {run.time[-1] if len(run.time) else 0:.3f} s simulated in "
-             f"{run.wall_seconds:.2f} s wall clock, real-time factor {run.real_time_factor:.2f} (recording every step)"]
+             f"{run.wall_seconds:.2f} s wall clock, real-time factor {run.real_time_factor:.2f} (recording every step" +
+             ("" if run.runner == "libcosim" else f"; {run.runner}, the whole process, "
+              f"{run.extra.get('stepping_real_time_factor', float('nan')):.1f}x from initialization on") + ")"]
     if run.contact_force is not None:
         lines.append(f"  {contact_summary(run.time, run.contact_force)}")
     if run.status != "ok":
@@ -451,17 +572,51 @@ def main(argv=None):
     ap.add_argument("--mass-loss", type=float, default=MASS_LOSS_KG_M, help="unbalance lost [kg m] (default: 200 g cm)")
     ap.add_argument("--out", default=str(DEFAULT_OUT), help="output folder (default: %(default)s)")
     ap.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    ap.add_argument("--runner", choices=("rotorfmu", "libcosim"), default="rotorfmu",
+                    help="master that steps the SSP: target/release/rotorfmu simulate (default), or libcosim stepped from "
+                         "Python (about 20 times slower); the two agree to the bit (tests/test_main_job.py)")
+    ap.add_argument("--check-libcosim", action="store_true",
+                    help="run the experiment in libcosim as well and compare every recorded signal (fails beyond 1e-12 of its peak)")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    run = run_mass_loss(args.system, args.omega, args.duration, args.mass_loss_time, args.mass_loss, progress=not args.no_progress)
+    experiment = (args.system, args.omega, args.duration, args.mass_loss_time, args.mass_loss)
+    run = (run_mass_loss_native if args.runner == "rotorfmu" else run_mass_loss)(*experiment, progress=not args.no_progress)
+    check = compare_runs(run, run_mass_loss(*experiment, progress=not args.no_progress)) if args.check_libcosim else None
     write_csv(run, out / "mass_loss.csv")
     plot_displacement(run, out / "displacement.png")
     if run.status == "ok":
         plot_orbits(run, out / "orbits.png")
     print(f"output folder: {out}")
     print(summary(run))
+    if check is not None:
+        print(f"  libcosim cross-check: {check[1]}")
+        if not check[0]:
+            return 1
     return 0 if run.status == "ok" else 1
+
+
+def compare_runs(run, reference, relative_bound=1e-12):
+    """(agree, one line): whether two runs of the same experiment (rotorfmu simulate and libcosim)
+    have the same steps and status and every recorded signal within `relative_bound` of the
+    reference's peak (rounding only: both masters hand the FMUs the same doubles, and agree to
+    the bit where compared, tests/test_simulate.py)."""
+    if run.values.shape != reference.values.shape or run.status != reference.status:
+        return False, (f"differ: {run.runner} {run.status} after {len(run.time)} steps, {reference.runner} {reference.status} "
+                       f"after {len(reference.time)} steps")
+    worst, name = 0.0, COLUMNS[0]
+    for column, signal in enumerate(COLUMNS):
+        scale = np.abs(reference.values[:, column]).max()
+        difference = np.abs(run.values[:, column] - reference.values[:, column]).max()
+        relative = difference / scale if scale > 0 else difference
+        if relative >= worst:
+            worst, name = relative, signal
+    if run.contact_force is not None or reference.contact_force is not None:
+        if run.contact_force is None or reference.contact_force is None or not np.array_equal(run.contact_force > 0, reference.contact_force > 0):
+            return False, "the contact force differs"
+    agree = worst <= relative_bound
+    return agree, (f"{'agrees' if agree else 'DIFFERS'} over {len(run.time)} steps: largest difference {worst:.3g} of the "
+                   f"signal's peak ({name}){'' if worst else ', identical'}")
 
 # --- Shared by the mass-loss, impulse, run-up and LTI-LPV scenarios (run_mass_loss, scripts/scenario_impulse.py, scenario_runup.py, scenario_lti_lpv.py) ---
 

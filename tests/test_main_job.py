@@ -1,6 +1,12 @@
 """The main job (scripts/run-rig -> scripts/rig_scenarios.py): the mass-loss experiment on the rig's
-SSP archive in libcosim, and scripts/scenario_mass_loss.py, at reduced duration (0.3 s, the mass
-loss at 0.1 s: 3000 steps of 0.1 ms, about half a second of wall clock each).
+SSP archive, stepped by `rotorfmu simulate` (the main job's runner) and in libcosim (the scenario
+scripts' runner), and scripts/scenario_mass_loss.py, at reduced duration (0.3 s, the mass loss at
+0.1 s: 3000 steps of 0.1 ms, about half a second of wall clock each in libcosim).
+
+The two runners step the same FMU binaries with the same step, the same Jacobi exchange and the
+same communication points (docs/SYSTEMS.md; tests/test_simulate.py), so the FMUs see the same
+doubles and compute the same numbers on any machine: the main job's results are compared with
+libcosim's to rounding only (1e-12 of each signal's peak; observed: identical).
 
 Reference for the SSP run: the same four FMUs wired by hand in libcosim (scripts/simulate_rig.py's
 wire_rig_by_hand), driven by the same code. Both step the same FMUs with the same step and pass
@@ -47,6 +53,46 @@ def test_main_job_writes_the_csv_and_the_plots_into_the_folder_it_names(tmp_path
     for name in ("displacement.png", "orbits.png"):
         data = (out / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, name
+
+
+def test_the_main_job_runner_gives_libcosims_numbers(pd_run):
+    native = rig_scenarios.run_mass_loss_native(rig_scenarios.DEFAULT_SYSTEM, OMEGA, DURATION, MASS_LOSS_TIME, progress=False)
+    assert native.runner == "rotorfmu simulate" and pd_run.runner == "libcosim"
+    np.testing.assert_array_equal(native.time, pd_run.time)
+    agree, line = rig_scenarios.compare_runs(native, pd_run)
+    assert agree, line
+    assert np.abs(pd_run.values).max() > 1e-5  # the mass loss moved the rotor: not a comparison of zeros
+
+
+def test_the_main_job_runner_gives_libcosims_numbers_in_contact():
+    """The 10-fold mass loss that throws node 15 into its auxiliary bearing (the contact stepper
+    inside the rotor FMU: sub-steps, the Keogh-Cole Newton solve), through both runners."""
+    experiment = (rig_scenarios.DEFAULT_SYSTEM, OMEGA, DURATION, MASS_LOSS_TIME, 10 * rig_scenarios.MASS_LOSS_KG_M)
+    native = rig_scenarios.run_mass_loss_native(*experiment, progress=False)
+    reference = rig_scenarios.run_mass_loss(*experiment, progress=False)
+    assert (reference.contact_force > 0).sum() > 100
+    agree, line = rig_scenarios.compare_runs(native, reference)
+    assert agree, line
+    np.testing.assert_allclose(native.contact_force, reference.contact_force, rtol=0, atol=1e-12 * reference.contact_force.max())
+
+
+def test_the_main_job_runner_reports_a_run_that_fails_like_libcosim():
+    """The soft H-infinity design of the first reading (inner sensors only, stable only near its
+    151 rad/s) at 314 rad/s: the non-driven-end magnet refuses a step at its air gap
+    (fmi2Discard). The Rust runner stops with an error, and the main job runs the experiment again
+    in libcosim, whose report names the step."""
+    ssp = rig_scenarios.SSP_DIR / "rig_hinf_soft_static.ssp"
+    run = rig_scenarios.run_mass_loss_native(ssp, 314.0, 0.3, MASS_LOSS_TIME, progress=False)
+    assert run.status == "unstable" and "failed" in run.reason, run.reason
+    assert run.runner == "libcosim"
+
+
+def test_the_main_job_cross_checks_with_libcosim_on_request(tmp_path):
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "rig_scenarios.py"), "--duration", str(DURATION), "--mass-loss-time", str(MASS_LOSS_TIME),
+         "--out", str(tmp_path), "--no-progress", "--check-libcosim"],
+        capture_output=True, text=True, timeout=120, check=True)
+    assert "libcosim cross-check: agrees over 3000 steps" in done.stdout, done.stdout
 
 
 def test_the_orbit_grows_after_the_mass_loss(pd_run):
