@@ -79,6 +79,20 @@ def reference(rows, p):
     return np.array([o[:3] for o in out]), np.array([o[3] for o in out])
 
 
+def assert_contact_flags_equal(flags, reference_flags, rows, p):
+    """in_contact of the FMU equals the reference's, except where the radius is within rounding of
+    the clearance: orbit() crosses the clearance exactly every 10 ms, at samples of the run, and
+    there |r| - s_c is 0 or one ulp of s_c (1e-19 m) either way, decided by how each side rounds
+    hypot (glibc's and Python's differ, and between versions), so contact or not there is a
+    property of the machine, not of the model. The force at such a sample is below 1e-7 N
+    either way, which the force comparisons' atol covers. Nothing else is near: the next samples
+    are 9e-8 m off the clearance."""
+    u = np.hypot(rows[:, 0] - p["rz_AJ"], rows[:, 1] - p["ry_AJ"]) - p["clearance"]
+    decided = np.abs(u) > 1e-12 * p["clearance"]
+    assert (~decided).sum() <= 8, "more samples at the clearance than the orbit's crossings"
+    np.testing.assert_array_equal(np.asarray(flags)[decided], np.asarray(reference_flags)[decided])
+
+
 def orbit(times, clearance, duration=0.05):
     """An orbit whose radius crosses the clearance (+-30 um at 50 Hz) while whirling forward at
     20 Hz, with the spin swept from -200 to +200 rad/s over `duration`: every sign of slip, in and
@@ -149,7 +163,7 @@ def test_fmpy_simulation_equals_the_independent_reference(fmu, params):
 
     forces, in_contact = reference(held, params)
     outputs = np.column_stack([result["Fz"], result["Fy"], result["Fr"]])
-    np.testing.assert_array_equal(result["in_contact"], in_contact)
+    assert_contact_flags_equal(result["in_contact"], in_contact, held, params)
     assert 0.2 < in_contact.mean() < 0.8, "the run goes in and out of contact"
     assert forces[:, 2].max() > 1e4, "the run reaches forces of tens of kN"
     np.testing.assert_allclose(outputs, forces, rtol=1e-10, atol=1e-6)
@@ -177,7 +191,7 @@ def test_penalty_laws_set_through_start_values_equal_the_reference(law):
                           start_values=law, output=["Fz", "Fy", "Fr", "in_contact"] + INPUTS)
     held = np.column_stack([result[n] for n in INPUTS])
     forces, in_contact = reference(held, params)
-    np.testing.assert_array_equal(result["in_contact"], in_contact)
+    assert_contact_flags_equal(result["in_contact"], in_contact, held, params)
     assert in_contact.any() and not in_contact.all()
     np.testing.assert_allclose(np.column_stack([result["Fz"], result["Fy"], result["Fr"]]), forces, rtol=1e-10, atol=1e-6)
 

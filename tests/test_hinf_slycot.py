@@ -1,9 +1,22 @@
 """The H-infinity fixtures the Rust tests check against (rotorsim/tests/data/hinf/*.json) are
 live SLICOT results: for each committed plant, python-control's hinfsyn (slycot SB10AD) is run
-again here and must give the recorded gamma, and SB10AD at a fixed gamma must accept the
-recorded upper bracket of the optimum and refuse the lower one. So a slycot update or a hand
+again here and must give the recorded gamma, and SB10AD at a fixed gamma must accept gamma a
+little above the recorded optimum and refuse it a little below. So a slycot update or a hand
 edit of a fixture cannot leave the Rust comparison (rotorsim/tests/hinf.rs, gamma to 1e-3 and in
-practice 1.7e-5) checking against stale numbers."""
+practice 1.7e-5) checking against stale numbers.
+
+How close to the optimum SLICOT's answer can be asked for on another machine: near the optimum
+SB10AD's feasibility test is decided by rounding (the Riccati solutions grow without bound as
+gamma falls to the optimum), and rounding differs between CPUs and BLAS builds. Measured by
+repeating scripts/hinf_reference.py's bisection and hinfsyn on each plant with its matrices
+multiplied entrywise by 1 + 1e-16 x (standard normal), i.e. rounding-sized changes of the data
+(20 draws): SB10AD's feasibility threshold moves by up to 6.4e-7 relative (mimo_rigid_rotor;
+mimo_distillation 6.4e-8, the others below 1e-8) and is not even monotone inside that band, and
+hinfsyn's gamma moves by up to 4e-7 (6e-7 at 1e-15). The fixtures bracket the optimum to 1e-9,
+which held on the machine that wrote them but not on another (an AMD EPYC machine found
+`gamma_opt_feasible` infeasible for mimo_distillation and mimo_rigid_rotor). So the assertions
+are at +-1e-5, fifteen times the largest band measured and still a hundred times tighter than
+the Rust comparison's 1e-3."""
 
 import importlib.util
 import json
@@ -14,6 +27,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 FIXTURES = sorted((ROOT / "rotorsim" / "tests" / "data" / "hinf").glob("*.json"))
+# How far from the optimum SB10AD's feasibility (and hinfsyn's gamma) is the same on any machine:
+# the module doc.
+MACHINE_BAND = 1e-5
 
 
 def reference_module():
@@ -31,10 +47,12 @@ def test_fixture_is_what_slycot_computes(path):
     f = json.loads(path.read_text())
     plant = ct.ss(np.array(f["A"]), np.array(f["B"]), np.array(f["C"]), np.array(f["D"]))
     _, closed_loop, gamma, _ = ct.hinfsyn(plant, f["ny"], f["nu"])
-    assert float(gamma) == pytest.approx(f["gamma_hinfsyn"], rel=1e-6)
+    # To what SLICOT's answers on any machine support (module doc): 1e-5 relative.
+    assert float(gamma) == pytest.approx(f["gamma_hinfsyn"], rel=MACHINE_BAND)
     assert np.all(np.real(closed_loop.poles()) < 0)
-    assert ref.feasible(plant, f["nu"], f["ny"], f["gamma_opt_feasible"])
-    assert not ref.feasible(plant, f["nu"], f["ny"], f["gamma_opt_infeasible"])
+    assert ref.feasible(plant, f["nu"], f["ny"], f["gamma_opt_feasible"] * (1 + MACHINE_BAND))
+    assert not ref.feasible(plant, f["nu"], f["ny"], f["gamma_opt_infeasible"] * (1 - MACHINE_BAND))
+    # The fixture itself: a bracket of width 1e-9 (scripts/hinf_reference.py), not a machine's answer.
     assert f["gamma_opt_feasible"] - f["gamma_opt_infeasible"] <= 2e-9 * f["gamma_opt_feasible"]
 
 
