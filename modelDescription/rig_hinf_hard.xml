@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Thesis rig H-infinity (hard), gamma 0.5170, 44 states, 8192 Hz" guid="{bfc35310-f9ff-2b7b-1648-a7482ab637ab}" description="Magnetic-bearing controller, state-space, sampled at 8192 Hz (zero-order hold). Inputs: sensor displacements (station frame, relative to the housing), rotated into the sensor axes; outputs: control currents of the bearing axes, as the amb FMU takes them." version="0.1.0" generationTool="rotorfmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Thesis rig H-infinity (hard), gamma 7.0307, 36 states, 8192 Hz" guid="{c0ff9fb7-bbfa-bacb-aff0-22c209fbd1d2}" description="Magnetic-bearing controller, state-space, sampled at 8192 Hz (zero-order hold). Inputs: sensor displacements (station frame, relative to the housing), rotated into the sensor axes; outputs: control currents of the bearing axes, as the amb FMU takes them." version="0.1.0" generationTool="rotorfmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -21,47 +21,59 @@
   <DefaultExperiment startTime="0" stopTime="1" stepSize="1.220703125e-4"/>
   <VendorAnnotations>
     <Tool name="rotorfmu">
-      <Description file="resources/description.toml" sha256="4f4d5d96fc8fe06a6df4d3eee46eeae0932602804c6c5e2f141bb5aa1bc93c2b"/>
+      <Description file="resources/description.toml" sha256="7575ea30b246329867865f42c633160ff7e8be14655a56db174c9a9dfdf422ce"/>
     </Tool>
   </VendorAnnotations>
   <ModelVariables>
-    <ScalarVariable name="s5.rz" valueReference="0" description="Rotor displacement along z at sensor s5 (station frame, relative to the housing)" causality="input" variability="continuous">
+    <ScalarVariable name="coupling.rz" valueReference="0" description="Rotor displacement along z at sensor coupling (station frame, relative to the housing)" causality="input" variability="continuous">
       <Real unit="m" displayUnit="um" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="s5.ry" valueReference="1" description="Rotor displacement along y at sensor s5 (station frame, relative to the housing)" causality="input" variability="continuous">
+    <ScalarVariable name="coupling.ry" valueReference="1" description="Rotor displacement along y at sensor coupling (station frame, relative to the housing)" causality="input" variability="continuous">
       <Real unit="m" displayUnit="um" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="s11.rz" valueReference="2" description="Rotor displacement along z at sensor s11 (station frame, relative to the housing)" causality="input" variability="continuous">
+    <ScalarVariable name="s5.rz" valueReference="2" description="Rotor displacement along z at sensor s5 (station frame, relative to the housing)" causality="input" variability="continuous">
       <Real unit="m" displayUnit="um" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="s11.ry" valueReference="3" description="Rotor displacement along y at sensor s11 (station frame, relative to the housing)" causality="input" variability="continuous">
+    <ScalarVariable name="s5.ry" valueReference="3" description="Rotor displacement along y at sensor s5 (station frame, relative to the housing)" causality="input" variability="continuous">
       <Real unit="m" displayUnit="um" start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="amb_de.i_z" valueReference="4" description="Control current of bearing axis 1 at amb_de" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="s11.rz" valueReference="4" description="Rotor displacement along z at sensor s11 (station frame, relative to the housing)" causality="input" variability="continuous">
+      <Real unit="m" displayUnit="um" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="s11.ry" valueReference="5" description="Rotor displacement along y at sensor s11 (station frame, relative to the housing)" causality="input" variability="continuous">
+      <Real unit="m" displayUnit="um" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="nde.rz" valueReference="6" description="Rotor displacement along z at sensor nde (station frame, relative to the housing)" causality="input" variability="continuous">
+      <Real unit="m" displayUnit="um" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="nde.ry" valueReference="7" description="Rotor displacement along y at sensor nde (station frame, relative to the housing)" causality="input" variability="continuous">
+      <Real unit="m" displayUnit="um" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="amb_de.i_z" valueReference="8" description="Control current of bearing axis 1 at amb_de" causality="output" variability="continuous" initial="calculated">
       <Real unit="A"/>
     </ScalarVariable>
-    <ScalarVariable name="amb_de.i_y" valueReference="5" description="Control current of bearing axis 2 at amb_de" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="amb_de.i_y" valueReference="9" description="Control current of bearing axis 2 at amb_de" causality="output" variability="continuous" initial="calculated">
       <Real unit="A"/>
     </ScalarVariable>
-    <ScalarVariable name="amb_nde.i_z" valueReference="6" description="Control current of bearing axis 1 at amb_nde" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="amb_nde.i_z" valueReference="10" description="Control current of bearing axis 1 at amb_nde" causality="output" variability="continuous" initial="calculated">
       <Real unit="A"/>
     </ScalarVariable>
-    <ScalarVariable name="amb_nde.i_y" valueReference="7" description="Control current of bearing axis 2 at amb_nde" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="amb_nde.i_y" valueReference="11" description="Control current of bearing axis 2 at amb_nde" causality="output" variability="continuous" initial="calculated">
       <Real unit="A"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="5" dependencies=""/>
-      <Unknown index="6" dependencies=""/>
-      <Unknown index="7" dependencies=""/>
-      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="5" dependencies=""/>
-      <Unknown index="6" dependencies=""/>
-      <Unknown index="7" dependencies=""/>
-      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

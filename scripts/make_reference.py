@@ -121,6 +121,24 @@ def controller_inputs():
     ])
 
 
+def hinf_controller_inputs():
+    """controller_inputs on the inner sensors, plus the rotor-end sensor planes the H-infinity
+    controllers also read (docs/CONTROL.md, eight signals): coupling.rz an 8 um step at 4 ms,
+    coupling.ry a 6 um sine at 40 Hz, nde.rz a -12 um step at 16 ms, nde.ry a 4 um sine at
+    250 Hz from 8 ms (1 ms rises, as above)."""
+    times = np.arange(0, 241) * CONTROLLER_STEP
+    return sampled(["coupling.rz", "coupling.ry", "s5.rz", "s5.ry", "s11.rz", "s11.ry", "nde.rz", "nde.ry"], times, [
+        smooth_step(4e-3, 1e-3, 8e-6),
+        lambda t: 6e-6 * np.sin(2 * np.pi * 40 * t),
+        smooth_step(2e-3, 1e-3, 20e-6),
+        lambda t: 10e-6 * np.sin(2 * np.pi * 150 * t),
+        smooth_step(12e-3, 1e-3, -15e-6),
+        lambda t: 5e-6 * np.sin(2 * np.pi * 60 * (t - 6e-3)) if t >= 6e-3 else 0.0,
+        smooth_step(16e-3, 1e-3, -12e-6),
+        lambda t: 4e-6 * np.sin(2 * np.pi * 250 * (t - 8e-3)) if t >= 8e-3 else 0.0,
+    ])
+
+
 LPV_SPEEDS = (0.0, 628.0)  # configs/rig-lpv-hard.toml, [model.lpv] speeds: the vertices
 
 
@@ -248,8 +266,13 @@ SCENARIOS = {
     "contact": Scenario(lambda: contact_inputs(CONTACT_CLEARANCE["contact"]), 0.02, 1e-4),
     "contact_disk": Scenario(lambda: contact_inputs(CONTACT_CLEARANCE["contact_disk"]), 0.02, 1e-4),
     "rig_pd": Scenario(controller_inputs, 0.025, CONTROLLER_STEP),
-    "rig_hinf_hard": Scenario(controller_inputs, 0.025, CONTROLLER_STEP),
-    "rig_hinf_soft": Scenario(controller_inputs, 0.025, CONTROLLER_STEP),
+    "rig_hinf_hard": Scenario(hinf_controller_inputs, 0.025, CONTROLLER_STEP),
+    "rig_hinf_soft": Scenario(hinf_controller_inputs, 0.025, CONTROLLER_STEP),
+    "rig_hinf_hard_0": Scenario(hinf_controller_inputs, 0.025, CONTROLLER_STEP),
+    "rig_hinf_soft_0": Scenario(hinf_controller_inputs, 0.025, CONTROLLER_STEP),
+    # The first reading's designs on the inner sensors (configs/rig-hinf-*-static.toml).
+    "rig_hinf_hard_static": Scenario(controller_inputs, 0.025, CONTROLLER_STEP),
+    "rig_hinf_soft_static": Scenario(controller_inputs, 0.025, CONTROLLER_STEP),
     # The LPV controller (configs/rig-lpv-hard.toml) with its schedule Omega moving: lpv_controller_inputs.
     "rig_lpv": Scenario(lpv_controller_inputs, 0.025, CONTROLLER_STEP),
     # rig_rotor: a 100 N pulse of 2 ms; rig_contact_rotor: 2 kN held, pressing nde into its

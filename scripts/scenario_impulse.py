@@ -3,17 +3,18 @@
 0.015 s applied by the non-driven-end magnetic bearing (station amb_nde, node 12), PD against the
 hard and soft H-infinity controllers, and the hard gain-scheduled (LPV) H-infinity controller
 (thesis 3.7.1, Fig. 3.26), each loop loaded from its SSP archive in libcosim
-(target/ssp/rig_pd.ssp, rig_hinf_hard.ssp, rig_hinf_soft.ssp, rig_lpv.ssp).
+(target/ssp/rig_pd.ssp, rig_hinf_hard_0.ssp, rig_hinf_soft_0.ssp, rig_hinf_hard.ssp,
+rig_hinf_soft.ssp, rig_lpv.ssp).
 
 The pulse is an extra force on the rotor's `amb_nde.Fz` input, which the bearing FMU drives:
 libcosim's scenario manager adds it to the connected value (action "bias") for the pulse's steps
 and removes it ("reset"), so the bearing's own force still reaches the rotor unchanged.
 
-The thesis ran it with the rotor at rest. The H-infinity designs of this repository are LTI
-designs at 151 rad/s, stable on the linear model only in 111-193 (hard) and 127-179 rad/s (soft)
-(docs/CONTROL.md), so at rest they diverge; the script therefore runs all of them at 151 rad/s as
-well (--spin-speed). The LPV design is stable at every speed of [0, 628] rad/s; its speed
-(rotor and controller schedule) is set for every run, 0 included (rig_lpv.ssp starts at 151).
+The thesis ran it with the rotor at rest, with its nominal designs of 0 rad/s (3.3.3): at rest
+the script runs rig_hinf_hard_0 and rig_hinf_soft_0 (the eight-signal designs of 0 rad/s,
+docs/CONTROL.md), and at --spin-speed the designs of 151 rad/s (rig_hinf_hard, rig_hinf_soft).
+The LPV design is stable at every speed of [0, 628] rad/s; its speed (rotor and controller
+schedule) is set for every run, 0 included (rig_lpv.ssp starts at 151).
 
     .venv/bin/python scripts/scenario_impulse.py [--duration 0.5] [--pulse 400] [--pulse-length 0.015]
         [--spin-speed 151] [--out target/scenario-impulse]
@@ -37,7 +38,8 @@ import numpy as np
 
 import rig_scenarios
 
-SYSTEMS = ["rig_pd", "rig_hinf_hard", "rig_hinf_soft", "rig_lpv"]
+SYSTEMS = ["rig_pd", "rig_hinf_hard", "rig_hinf_soft", "rig_lpv"]  # at --spin-speed
+REST_SYSTEMS = ["rig_pd", "rig_hinf_hard_0", "rig_hinf_soft_0", "rig_lpv"]  # at rest: the 0 rad/s designs
 PULSE_STATION = "amb_nde"  # the non-driven-end magnetic bearing applies the pulse (thesis 3.4.1)
 REPORTED_STATIONS = ["amb_nde", "nde"]  # the thesis's "non-driven end magnetic and auxiliary bearing"
 DEFAULT_OUT = rig_scenarios.ROOT / "target" / "scenario-impulse"
@@ -196,10 +198,10 @@ def plot_runs(runs, path, title, linear=None):
     return path
 
 
-def run_all(duration, pulse, pulse_length, spin_speed, out, systems=SYSTEMS, progress=True):
+def run_all(duration, pulse, pulse_length, spin_speed, out, systems=SYSTEMS, rest_systems=REST_SYSTEMS, progress=True):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    at_rest = [run_impulse(rig_scenarios.SSP_DIR / f"{name}.ssp", 0.0, duration, pulse, pulse_length, progress) for name in systems]
+    at_rest = [run_impulse(rig_scenarios.SSP_DIR / f"{name}.ssp", 0.0, duration, pulse, pulse_length, progress) for name in rest_systems]
     spinning = [run_impulse(rig_scenarios.SSP_DIR / f"{name}.ssp", spin_speed, duration, pulse, pulse_length, progress)
                 for name in systems] if spin_speed else []
     linear = linear_pd_impulse(at_rest[0].time, pulse, pulse_length, REPORTED_STATIONS) if at_rest[0].status == "ok" else None

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """LTI against gain-scheduled (LPV) H-infinity control at two speeds: thesis 3.6.3, Fig. 3.25
-(SPEC 11). The hard LTI design for 151 rad/s (target/ssp/rig_hinf_hard.ssp) and the hard LPV
+(SPEC 11). The hard LTI design for 151 rad/s of the first reading of the weights, on the inner
+sensors (target/ssp/rig_hinf_hard_static.ssp), and the hard LPV
 design scheduled on the speed over [0, 628] rad/s (target/ssp/rig_lpv.ssp), each at 151 rad/s
 (the LTI design speed) and at 314 rad/s, take the same impulsive force at the non-driven-end
 disk; libcosim, loaded from the SSP archives (docs/SYSTEMS.md).
@@ -33,7 +34,7 @@ controller's own Omega, its scheduling parameter (rig_scenarios.OpenedSystem.set
 Writes lti_lpv.csv (one row per controller and speed: status stable/unstable and why, peak orbit
 radius and its time, residual at the end and envelope growth rate at the NDE stations amb_nde,
 nde and disk4, contact at the node-15 auxiliary bearing, and the linear model's slowest closed-loop
-pole from the designs' reports docs/rig-hinf-hard.json, docs/rig-lpv-hard.json), lti_lpv.png
+pole from the designs' reports docs/rig-hinf-hard-static.json, docs/rig-lpv-hard.json), lti_lpv.png
 (disk4.rz over time, one panel per speed, as Fig. 3.25) and lti_lpv_stations.png (amb_nde.rz and
 nde.rz), and prints its output folder and a summary line per run.
 """
@@ -50,7 +51,11 @@ import numpy as np
 
 import rig_scenarios
 
-CONTROLLERS = {"LTI": "rig_hinf_hard", "LPV": "rig_lpv"}  # label: system (target/ssp/<system>.ssp)
+# label: system (target/ssp/<system>.ssp). The LTI design is the first reading's, on the inner
+# sensors (configs/rig-hinf-hard-static.toml), the one that fails at 314 rad/s as the thesis's
+# did; the eight-signal rig_hinf_hard is stable on all of [0, 628] rad/s (docs/CONTROL.md), so it
+# cannot show Fig. 3.25's contrast.
+CONTROLLERS = {"LTI": "rig_hinf_hard_static", "LPV": "rig_lpv"}
 PULSE_STATION = "disk4"  # the non-driven-end disk node (thesis 3.6.3)
 PULSE, PULSE_LENGTH = 1000.0, 1e-3  # [N], [s]: see the module doc
 REPORTED_STATIONS = ["amb_nde", "nde", "disk4"]  # the NDE magnet, node 15 (auxiliary bearing), the disk
@@ -60,11 +65,11 @@ DEFAULT_OUT = rig_scenarios.ROOT / "target" / "scenario-lti-lpv"
 ENVELOPE_WINDOW = 0.025  # [s] the envelope: the largest orbit radius in each window (>= 3 periods of the 147 Hz mode, 0.6 of the 25 Hz one)
 # The designs' reports (rotorfmu design hinf / design lpv --report): the linear closed loop on the
 # 40-mode check model at a grid of speeds.
-REPORTS = {"rig_hinf_hard": rig_scenarios.ROOT / "docs" / "rig-hinf-hard.json",
+REPORTS = {"rig_hinf_hard_static": rig_scenarios.ROOT / "docs" / "rig-hinf-hard-static.json",
            "rig_lpv": rig_scenarios.ROOT / "docs" / "rig-lpv-hard.json"}
 # The controller descriptions the FMUs are built from (scripts/build-fmus): their sample rate
 # turns the reports' sampled spectral radius into a rate.
-CONTROLLER_DESCRIPTIONS = {"rig_hinf_hard": rig_scenarios.ROOT / "configs" / "rig-hinf-hard.toml",
+CONTROLLER_DESCRIPTIONS = {"rig_hinf_hard_static": rig_scenarios.ROOT / "configs" / "rig-hinf-hard-static.toml",
                            "rig_lpv": rig_scenarios.ROOT / "configs" / "rig-lpv-hard.toml"}
 
 

@@ -48,8 +48,11 @@ import numpy as np
 
 import rig_scenarios
 
-SYSTEMS = ("rig_pd", "rig_lpv", "rig_hinf_hard")  # the names --system takes (target/ssp/<name>.ssp)
-TITLES = {"rig_pd": "PD", "rig_lpv": "LPV H-infinity (hard)", "rig_hinf_hard": "LTI H-infinity (hard, 151 rad/s)"}
+# The names --system takes (target/ssp/<name>.ssp): PD, the LPV design, the eight-signal LTI
+# designs of 151 rad/s and the first reading's (inner sensors only; docs/CONTROL.md).
+SYSTEMS = ("rig_pd", "rig_lpv", "rig_hinf_hard", "rig_hinf_soft", "rig_hinf_hard_static")
+TITLES = {"rig_pd": "PD", "rig_lpv": "LPV H-infinity (hard)", "rig_hinf_hard": "LTI H-infinity (hard, 151 rad/s)",
+          "rig_hinf_soft": "LTI H-infinity (soft, 151 rad/s)", "rig_hinf_hard_static": "LTI H-infinity (hard, first reading, 151 rad/s)"}
 REPORTED_STATIONS = ["s11", "amb_nde", "nde"]  # the thesis measured at the NDE magnet and auxiliary bearing
 DEFAULT_OUT = rig_scenarios.ROOT / "target" / "scenario-runup"
 UNBALANCE_KG_M = rig_scenarios.MASS_LOSS_KG_M  # 200 g cm, as thesis 3.4.3
@@ -161,7 +164,8 @@ def grid(start_hz, stop_hz, step_hz):
 
 # The linear model's stable band of an LTI design (its design report, `stability_onset`); outside
 # it the linear loop has no steady synchronous response to compare with (NaN in the table).
-STABLE_BAND_REPORTS = {"rig_hinf_hard": rig_scenarios.ROOT / "docs" / "rig-hinf-hard.json"}
+STABLE_BAND_REPORTS = {name: rig_scenarios.ROOT / "docs" / f"{name.replace('_', '-')}.json"
+                       for name in ("rig_hinf_hard", "rig_hinf_soft", "rig_hinf_hard_static")}
 
 
 def mask_outside_stable_band(system, speeds_hz, linear):
@@ -173,7 +177,8 @@ def mask_outside_stable_band(system, speeds_hz, linear):
 
     band = json.loads(report.read_text())["stability_onset"]
     omega = 2 * math.pi * np.asarray(speeds_hz)
-    outside = (omega < band["below_design_speed_rad_s"]) | (omega > band["above_design_speed_rad_s"])
+    # No onset on a side: the check speeds found the loop stable there (an eight-signal design).
+    outside = (omega < band.get("below_design_speed_rad_s", -math.inf)) | (omega > band.get("above_design_speed_rad_s", math.inf))
     return {s: np.where(outside, np.nan, a) for s, a in linear.items()}
 
 

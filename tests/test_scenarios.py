@@ -113,13 +113,14 @@ def test_pd_impulse_peak_matches_the_linear_loop_and_decays(pd_impulse):
     assert pd_impulse.peak("nde") > pd_impulse.peak("amb_nde")
 
 
-def test_hinf_designs_at_rest_do_not_settle_and_do_at_their_design_speed(pd_impulse):
-    """The LTI H-infinity designs at 151 rad/s are unstable at rest on the linear 40-mode model
-    (docs/CONTROL.md: stable only within 111-193 / 127-179 rad/s): after the pulse their loops
+def test_first_reading_designs_at_rest_do_not_settle_and_do_at_their_design_speed(pd_impulse):
+    """The LTI H-infinity designs of the first reading (inner sensors only, static W_yi) at
+    151 rad/s are unstable at rest on the linear 40-mode model (docs/CONTROL.md: stable only
+    within 111-193 / 127-179 rad/s): after the pulse their loops
     grow until a step fails or the bearing's limits hold a limit cycle. At 151 rad/s both take
     the pulse with a smaller first swing than PD (thesis 3.4.1: the hard controller's peak is
     15-20 % below PD's)."""
-    for name in ("rig_hinf_hard", "rig_hinf_soft"):
+    for name in ("rig_hinf_hard_static", "rig_hinf_soft_static"):
         at_rest = impulse.run_impulse(SSP / f"{name}.ssp", 0.0, 0.25, 400.0, 0.015, progress=False)
         assert at_rest.verdict in ("unstable", "not settled"), name
         if at_rest.status == "ok":  # held by the current limits: the orbit is still near its peak
@@ -165,7 +166,7 @@ def test_the_lti_design_diverges_at_314_rad_s_like_its_linear_model(lti_lpv_runs
     assert run.time[-1] < LTI_LPV_DURATION  # stopped (measured: a failed amb step at 0.1905 s)
     # Node 15 hit its ring before the stop (measured: first contact at 0.1818 s).
     assert (run.contact_force > 0).any() and run.time[np.argmax(run.contact_force > 0)] < run.time[-1]
-    max_re, sampled = lti_lpv.linear_model("rig_hinf_hard", 314.0)
+    max_re, sampled = lti_lpv.linear_model("rig_hinf_hard_static", 314.0)
     assert max_re == pytest.approx(16.0, abs=0.05) and sampled == pytest.approx(23.6, abs=0.1)
     # The envelope at the magnet, where the growing mode dominates first, before the first
     # contact: measured +24.9 1/s, 5 % above the sampled loop's rate (the co-simulation adds the
@@ -300,15 +301,15 @@ def test_lpv_runup_is_stable_over_the_whole_range_and_follows_its_linear_loop():
         np.testing.assert_allclose(run.amplitude(station, speeds), linear[station], rtol=0.03, err_msg=station)
 
 
-def test_lti_runup_leaves_the_air_gap_outside_its_stable_band():
-    # The hard LTI design for 151 rad/s is stable on the linear 40-mode model only in 111-193 rad/s
-    # (stability_onset in docs/rig-hinf-hard.json). From 2 Hz (the thesis's start) it leaves the
-    # air gap within a second, far below the band's lower edge.
+def test_first_reading_lti_runup_leaves_the_air_gap_outside_its_stable_band():
+    # The hard LTI design of the first reading for 151 rad/s is stable on the linear 40-mode model
+    # only in 111-193 rad/s (stability_onset in docs/rig-hinf-hard-static.json). From 2 Hz (the
+    # thesis's start) it leaves the air gap within a second, far below the band's lower edge.
     import json
 
-    band = json.loads((ROOT / "docs" / "rig-hinf-hard.json").read_text())["stability_onset"]
+    band = json.loads((ROOT / "docs" / "rig-hinf-hard-static.json").read_text())["stability_onset"]
     low, high = band["below_design_speed_rad_s"], band["above_design_speed_rad_s"]
-    from_rest = runup.run_runup(SSP / "rig_hinf_hard.ssp", start_hz=2.0, stop_hz=30.0, duration=28.0, progress=False)
+    from_rest = runup.run_runup(SSP / "rig_hinf_hard_static.ssp", start_hz=2.0, stop_hz=30.0, duration=28.0, progress=False)
     assert from_rest.status == "unstable" and from_rest.time[-1] < 2.0
     assert from_rest.speed[-1] < low
     # From inside the band (28 Hz = 176 rad/s) up through its upper edge at 2 Hz/s, with 2 g cm
@@ -316,7 +317,7 @@ def test_lti_runup_leaves_the_air_gap_outside_its_stable_band():
     # on the way through its resonance from 20 Hz): it runs past the linear model's onset, then
     # the growing oscillation at the bending pair's frequency, not the synchronous one, takes the
     # rotor to its auxiliary bearing and the air gap (measured: stopped at 249 rad/s, 25 Hz).
-    run = runup.run_runup(SSP / "rig_hinf_hard.ssp", start_hz=28.0, stop_hz=40.0, duration=6.0, unbalance=2e-5, progress=False)
+    run = runup.run_runup(SSP / "rig_hinf_hard_static.ssp", start_hz=28.0, stop_hz=40.0, duration=6.0, unbalance=2e-5, progress=False)
     assert run.status == "unstable", "the LTI design stayed stable up to 40 Hz"
     assert high < run.speed[-1] < 2 * math.pi * 40
     touching = run.contact_force > 0
@@ -469,3 +470,78 @@ def test_recovery_map_script_runs_a_small_grid(tmp_path):
     rows = (tmp_path / "recovery_map.csv").read_text().splitlines()
     assert len(rows) == 1 + 2
     assert (tmp_path / "recovery_map.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# --- The eight-signal H-infinity designs in the thesis's experiments (thesis 3.4; docs/SCENARIOS.md) ---
+#
+# rig_hinf_{hard,soft}_0 (0 rad/s) and rig_hinf_{hard,soft} (151 rad/s): all four sensor planes,
+# disturbances at the AMBs and the disks, first-order W_yi and W_a (docs/CONTROL.md). The loops
+# are the exported FMUs in libcosim, with the nonlinear bearings and the node-15 auxiliary bearing.
+
+def test_hinf_impulse_at_rest_beats_pd_as_in_the_thesis():
+    """Thesis 3.4.1, 400 N for 15 ms at the non-driven-end magnet, rotor at rest: the hard design's
+    peak at the magnet "15-20 % smaller than with PD control" and "the settling time is reduced by
+    a factor of four"; the soft design's peak "slightly larger" than PD's (measured: hard 385 um
+    against PD's 486 um, -21 %, settling 0.060 s against 0.218 s; soft 568 um, +17 %)."""
+    runs = {name: impulse.run_impulse(SSP / f"{name}.ssp", 0.0, 0.4, 400.0, 0.015, progress=False)
+            for name in ("rig_pd", "rig_hinf_hard_0", "rig_hinf_soft_0")}
+    for name, run in runs.items():
+        assert run.status == "ok" and run.verdict == "settled", (name, run.reason)
+    pd, hard, soft = runs["rig_pd"], runs["rig_hinf_hard_0"], runs["rig_hinf_soft_0"]
+    reduction = 1 - hard.peak("amb_nde") / pd.peak("amb_nde")
+    assert 0.10 <= reduction <= 0.25, reduction  # the issue's accepted band around the thesis's 15-20 %
+    assert pd.settling_time("amb_nde") >= 3 * hard.settling_time("amb_nde")
+    assert soft.peak("amb_nde") > pd.peak("amb_nde")  # "slightly larger due to the softness"
+    assert soft.settling_time("amb_nde") < pd.settling_time("amb_nde")
+
+
+@pytest.fixture(scope="module")
+def hinf_mass_loss():
+    """{(system, speed): run}: 200 g cm lost at disk4 at 0.5 s, 1.5 s simulated."""
+    return {(name, omega): rig_scenarios.run_mass_loss(SSP / f"{name}.ssp", omega, 1.5, 0.5, progress=False)
+            for name in ("rig_pd", "rig_hinf_hard", "rig_hinf_soft") for omega in (125.0, 151.0)}
+
+
+def test_hinf_mass_loss_at_125_rad_s_leaves_half_the_pd_orbit(hinf_mass_loss):
+    """Thesis 3.4.2 at 125 rad/s: "the displacements with PD control are indeed much larger than
+    with H-infinity control" (measured, steady orbits at s5 / s11 / nde: PD 155 / 203 / 376 um,
+    hard 29 / 52 / 140 um, soft 11 / 42 / 164 um)."""
+    pd = hinf_mass_loss[("rig_pd", 125.0)]
+    for name in ("rig_hinf_hard", "rig_hinf_soft"):
+        run = hinf_mass_loss[(name, 125.0)]
+        assert run.status == "ok", (name, run.reason)
+        for station in ("s5", "s11", "nde"):
+            assert pd.steady_amplitude_after(station) >= 2 * run.steady_amplitude_after(station), (name, station)
+
+
+def test_hinf_mass_loss_at_151_rad_s_has_the_thesis_overshoots(hinf_mass_loss):
+    """Thesis 3.4.2 at 151 rad/s: similar steady orbits, an overshoot of "roughly 25 %" under PD
+    against "nearly 0 %" (hard) and "less than 10 %" (soft), and no contact (measured overshoots
+    at s5 / s11 / nde: PD 68 / 24 / 2 %, hard 4 / 2.5 / 1 %, soft 7 / 4 / 1 %)."""
+    pd = hinf_mass_loss[("rig_pd", 151.0)]
+    assert 0.15 <= pd.overshoot("s11") <= 0.35, pd.overshoot("s11")
+    for name, limit in (("rig_hinf_hard", 0.05), ("rig_hinf_soft", 0.10)):
+        run = hinf_mass_loss[(name, 151.0)]
+        assert run.status == "ok", (name, run.reason)
+        for station in ("s5", "s11", "nde"):
+            assert run.overshoot(station) <= limit, (name, station, run.overshoot(station))
+        assert not (run.contact_force > 0).any(), name
+
+
+def test_hinf_runup_with_200_gcm_is_stable_and_follows_its_linear_loop():
+    """Thesis 3.4.3: the 151 rad/s designs "proved to be stable at all rotational speeds reached"
+    in the 2-30 Hz run-up with 200 g cm at the non-driven-end disk. Both stay off the auxiliary
+    bearing and follow their linear synchronous response (the sampled law closed by hand,
+    rig_scenarios.law_loop_response) within 3 % (measured 1.0-1.6 %; the nonlinear bearings at a
+    quarter of the air gap)."""
+    speeds = np.array([4.0, 10.0, 16.0, 22.0, 27.0, 29.0])
+    for name in ("rig_hinf_hard", "rig_hinf_soft"):
+        # 2 Hz/s (14 s; the scenario runs 1 Hz/s): slow against the
+        # loops' decay near the 27-29 Hz resonance (damping ratio above 0.1, time constant 0.06 s).
+        run = runup.run_runup(SSP / f"{name}.ssp", start_hz=2.0, stop_hz=30.0, duration=14.0, progress=False)
+        assert run.status == "ok", (name, run.reason)
+        assert run.speed[-1] > 2 * math.pi * 29.9
+        assert not (run.contact_force > 0).any(), name
+        linear = runup.system_linear_amplitudes(name, speeds, runup.UNBALANCE_KG_M)
+        for station in runup.REPORTED_STATIONS:
+            np.testing.assert_allclose(run.amplitude(station, speeds), linear[station], rtol=0.03, err_msg=f"{name} {station}")

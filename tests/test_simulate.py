@@ -48,12 +48,14 @@ def run_libcosim(ssp, columns):
     return rows
 
 
-@pytest.mark.parametrize("name", ["rig_pd", "rig_hinf_hard", "rig_hinf_soft", "rig_lpv"])
-def test_rotorfmu_simulate_agrees_with_libcosim(name, tmp_path):
+# The connected outputs of each system: 16, and 20 where the controller also reads the rotor-end
+# sensor planes (coupling, nde; the eight-signal H-infinity designs, docs/CONTROL.md).
+@pytest.mark.parametrize("name, outputs", [("rig_pd", 16), ("rig_hinf_hard", 20), ("rig_hinf_soft", 20), ("rig_hinf_hard_static", 16), ("rig_lpv", 16)])
+def test_rotorfmu_simulate_agrees_with_libcosim(name, outputs, tmp_path):
     ssp = SSP / f"{name}.ssp"
     header, ours = run_rotorfmu(ssp, tmp_path / f"{name}.csv")
-    assert header[0] == "time" and len(header) == 17  # time and the 16 connected outputs
-    assert ours.shape == (STEPS + 1, 17)
+    assert header[0] == "time" and len(header) == 1 + outputs  # time and the connected outputs
+    assert ours.shape == (STEPS + 1, 1 + outputs)
     np.testing.assert_allclose(ours[:, 0], np.arange(STEPS + 1) * STEP, rtol=0, atol=1e-15)
     theirs = run_libcosim(ssp, header[1:])
     ours = ours[1:, 1:]  # row 0 is after initialization; libcosim's first row is after step 1

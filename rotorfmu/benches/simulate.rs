@@ -11,7 +11,7 @@
 //!   recovery ends it at about 2.1 s.
 //!
 //! `cargo bench -p rotorfmu --bench simulate` (DURATION=5 by default, in simulated seconds;
-//! SYSTEMS=rig_pd,rig_recovery by default, also rig_hinf_hard, rig_hinf_soft, rig_lpv; FMPY=1 adds one run
+//! SYSTEMS=rig_pd,rig_recovery by default, also rig_hinf_hard, rig_hinf_soft (and _0, _static), rig_lpv; FMPY=1 adds one run
 //! of fmpy's simulate_ssp per system; BASELINE=DIR adds an older build, DIR/rotorfmu with its SSPs in
 //! DIR/ssp/, in runs alternating with this build's, and the speed-up between the two).
 
@@ -77,8 +77,9 @@ fn best_of<F: FnMut() -> (f64, f64)>(runs: usize, mut f: F) -> (f64, f64) {
 fn scenario(system: &str) -> Vec<(f64, &'static str, &'static str, f64)> {
     match system {
         "rig_pd" => vec![(0.0, "rotor", "nde.Fz", 100.0), (0.015, "rotor", "nde.Fz", 0.0)],
-        // The LTI H-infinity designs are stable only near their design speed (docs/CONTROL.md).
-        "rig_hinf_hard" | "rig_hinf_soft" => vec![(0.0, "rotor", "Omega", 151.0), (0.0, "rotor", "nde.Fz", 100.0), (0.015, "rotor", "nde.Fz", 0.0)],
+        // The LTI H-infinity designs at their design speed (the first reading's are stable only
+        // near it, docs/CONTROL.md).
+        "rig_hinf_hard" | "rig_hinf_soft" | "rig_hinf_hard_static" | "rig_hinf_soft_static" => vec![(0.0, "rotor", "Omega", 151.0), (0.0, "rotor", "nde.Fz", 100.0), (0.015, "rotor", "nde.Fz", 0.0)],
         // The LPV controller's speed comes from the SSD: 151 rad/s on rotor and controller both
         // (a change of rotor.Omega alone would leave the controller scheduled at 151).
         "rig_lpv" => vec![(0.0, "rotor", "nde.Fz", 100.0), (0.015, "rotor", "nde.Fz", 0.0)],
@@ -94,7 +95,8 @@ fn scenario(system: &str) -> Vec<(f64, &'static str, &'static str, f64)> {
                 })
                 .collect()
         }
-        other => panic!("no bench scenario for system {other} (rig_pd, rig_hinf_hard, rig_hinf_soft, rig_lpv, rig_recovery)"),
+        "rig_hinf_hard_0" | "rig_hinf_soft_0" => vec![(0.0, "rotor", "nde.Fz", 100.0), (0.015, "rotor", "nde.Fz", 0.0)],
+        other => panic!("no bench scenario for system {other} (rig_pd, rig_hinf_hard, rig_hinf_soft, rig_hinf_hard_0, rig_hinf_soft_0, rig_hinf_hard_static, rig_hinf_soft_static, rig_lpv, rig_recovery)"),
     }
 }
 

@@ -1,5 +1,6 @@
 //! `rotorfmu design ...`: controller design commands on the library's synthesis.
 
+use rotorsim::control::amb_plant::widen_to_sensors;
 use rotorsim::control::amb_design::{check_loop, design_amb_hinf, design_amb_hinf_inner_loop, InnerFeedthrough, disk_margin_gain_phase, loop_abscissa, loop_curves_at, LoopCurves, sampled_spectral_radius, sampled_spectral_radius_of, stability_onset, stable_band, least_damped_below, AmbDesignOptions, LoopCheck, LoopMargins};
 use rotorsim::control::mu::MultiloopDiskMargin;
 use rotorsim::control::amb_plant::{AmbPlantSpec, EffortSignal, HinfWeights};
@@ -49,25 +50,6 @@ pub fn hinf(plant_path: &Path, output: Option<&Path>) -> Result<(), String> {
             Ok(())
         }
     }
-}
-
-/// `k` (inputs: 2 signals per sensor of `sensors`) as a controller of `spec`'s sensors: the
-/// columns of the sensors it does not use are zero. Every sensor of `k` must be in `spec`.
-pub fn widen_to_sensors(k: &StateSpace, sensors: &[String], spec: &AmbPlantSpec) -> Result<StateSpace, String> {
-    let mut b = faer::Mat::<f64>::zeros(k.order(), 2 * spec.sensors.len());
-    let mut d = faer::Mat::<f64>::zeros(k.outputs(), 2 * spec.sensors.len());
-    for (i, name) in sensors.iter().enumerate() {
-        let j = spec.sensors.iter().position(|s| &s.station == name).ok_or_else(|| format!("sensor \"{name}\" is not one of the design's sensors"))?;
-        for axis in 0..2 {
-            for r in 0..k.order() {
-                b[(r, 2 * j + axis)] = k.b[(r, 2 * i + axis)];
-            }
-            for r in 0..k.outputs() {
-                d[(r, 2 * j + axis)] = k.d[(r, 2 * i + axis)];
-            }
-        }
-    }
-    Ok(StateSpace { b, d, ..k.clone() })
 }
 
 /// Settings of `design hinf --rotor`.

@@ -259,7 +259,7 @@ fn design_lpv_for_the_rig_writes_a_certified_scheduled_controller() {
     let rig = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig.toml");
     let (report_path, controller_path) = (dir.join("report.json"), dir.join("rig-lpv.toml"));
     let pd = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig-pd-controller.toml");
-    let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard", "--method", "riccati", "--modes", "4", "--check-modes", "4", "--grid-points", "3", "--pd-controller", pd, "--report", report_path.to_str().unwrap(), "-o", controller_path.to_str().unwrap()]);
+    let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard-static", "--method", "riccati", "--modes", "4", "--check-modes", "4", "--grid-points", "3", "--pd-controller", pd, "--report", report_path.to_str().unwrap(), "-o", controller_path.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report_path).unwrap()).unwrap();
     assert_eq!(report["method"], "riccati");
@@ -276,7 +276,7 @@ fn design_lpv_for_the_rig_writes_a_certified_scheduled_controller() {
     }
     let text = std::fs::read_to_string(&controller_path).unwrap();
     assert!(text.contains("[model.lpv]") && text.matches("[[model.lpv.vertices]]").count() == 2, "{text}");
-    let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard", "--method", "simplex"]);
+    let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard-static", "--method", "simplex"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && stderr.contains("simplex"), "{stderr}");
     std::fs::remove_dir_all(&dir).ok();
@@ -293,7 +293,7 @@ fn design_lpv_central_for_the_rig_reports_frozen_speed_checks() {
     let rig = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig.toml");
     let pd = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/rig-pd-controller.toml");
     let (report_path, controller_path) = (dir.join("report.json"), dir.join("rig-lpv.toml"));
-    let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard", "--damping", "0.002", "--check-damping", "0.002", "--check-modes", "18", "--grid-points", "11", "--pd-controller", pd, "--report", report_path.to_str().unwrap(), "-o", controller_path.to_str().unwrap()]);
+    let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard-static", "--damping", "0.002", "--check-damping", "0.002", "--check-modes", "18", "--grid-points", "11", "--pd-controller", pd, "--report", report_path.to_str().unwrap(), "-o", controller_path.to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report_path).unwrap()).unwrap();
     assert_eq!(report["method"], "central");
@@ -320,7 +320,7 @@ fn design_lpv_central_for_the_rig_reports_frozen_speed_checks() {
     let text = std::fs::read_to_string(&controller_path).unwrap();
     assert!(text.contains("frozen-speed gamma") && text.matches("[[model.lpv.vertices]]").count() == 2, "{text}");
     for (option, value) in [("--gamma-factor", "1.0"), ("--decay-rate", "-1"), ("--grid-points", "1"), ("--damping", "x")] {
-        let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard", "--pd-controller", pd, option, value]);
+        let out = rotorfmu(&["design", "lpv", "--rotor", rig, "--preset", "hard-static", "--pd-controller", pd, option, value]);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(!out.status.success() && stderr.contains(option) && stderr.contains(value), "{option} {value}: {stderr}");
     }
@@ -339,7 +339,7 @@ fn design_hinf_report_has_exact_multiloop_disk_margins() {
     let (out, report) = (dir.join("k.toml"), dir.join("k.json"));
     let run = Command::new(env!("CARGO_BIN_EXE_rotorfmu"))
         .current_dir(root)
-        .args(["design", "hinf", "--rotor", "configs/rig.toml", "--preset", "hard", "--speed", "151", "--modes", "18"])
+        .args(["design", "hinf", "--rotor", "configs/rig.toml", "--preset", "hard-static", "--speed", "151", "--modes", "18"])
         .args(["--damping", "0.002", "--check-damping", "0.002", "--check-modes", "18"])
         .arg("--report")
         .arg(&report)

@@ -4,7 +4,7 @@
 
 use rotorsim::amb::AmbParameters;
 use rotorsim::control::amb_design::{check_loop, sampled_spectral_radius};
-use rotorsim::control::amb_plant::{AmbPlantSpec, PlantActuator, PlantSensor};
+use rotorsim::control::amb_plant::{widen_to_sensors, AmbPlantSpec, PlantActuator, PlantSensor};
 use rotorsim::control::StateSpace;
 use rotorsim::controller::{Controller, ControllerConfig};
 use rotorsim::rotor::{RotorConfig, RotorModel};
@@ -36,16 +36,17 @@ fn law(file: &str) -> StateSpace {
     state_space(Controller::continuous_law(&config(file)).unwrap())
 }
 
-/// At the design speed (151 rad/s) both committed designs are stable with 40 modes (22 more than
-/// the design model), and the hard one has a lower peak of sigma_max(H) than the PD controller
-/// of configs/rig-pd-controller.toml on the same model. The other speeds are reported in
-/// docs/CONTROL.md: these LTI designs are not stable there (thesis 3.3.4 makes the same point).
+/// The first reading's designs (inner sensors, static W_yi; configs/rig-hinf-*-static.toml): at
+/// the design speed (151 rad/s) stable with 40 modes (22 more than the design model), and the
+/// hard one has a lower peak of sigma_max(H) than the PD controller of
+/// configs/rig-pd-controller.toml on the same model. Away from 151 rad/s they are not stable
+/// (docs/CONTROL.md; the next test).
 #[test]
-fn committed_rig_designs_are_stable_with_40_modes_at_the_design_speed() {
+fn first_reading_designs_are_stable_with_40_modes_at_the_design_speed() {
     let model = rig();
     let pd = check_loop(&model, &spec(), 40, 151.0, &law("configs/rig-pd-controller.toml")).unwrap();
     assert!(pd.stable(), "PD: {pd:?}");
-    for file in ["configs/rig-hinf-hard.toml", "configs/rig-hinf-soft.toml"] {
+    for file in ["configs/rig-hinf-hard-static.toml", "configs/rig-hinf-soft-static.toml"] {
         let check = check_loop(&model, &spec(), 40, 151.0, &law(file)).unwrap();
         assert!(check.stable(), "{file}: {check:?}");
         assert!(check.peak_h.is_finite() && check.peak_h > 0.0);
@@ -54,6 +55,38 @@ fn committed_rig_designs_are_stable_with_40_modes_at_the_design_speed() {
         assert!(radius < 1.0, "{file}: sampled loop spectral radius {radius}");
         if file.contains("hard") {
             assert!(check.peak_h < pd.peak_h, "hard: peak sigma(H) {} not below PD's {}", check.peak_h, pd.peak_h);
+        }
+    }
+}
+
+/// The committed eight-signal designs (configs/rig-hinf-{hard,soft}.toml of 151 rad/s and
+/// -0.toml of 0 rad/s), read as the controller FMU reads them: inputs the four sensor planes in
+/// the plant's order, stable on the 40-mode model at every speed of a 4 rad/s grid of [0, 628],
+/// sampled at 8192 Hz stable at 0, 151 and 314 rad/s, and the hard designs' peak of H below PD's
+/// on the same eight outputs (PD reads the inner sensors only).
+#[test]
+fn committed_eight_signal_designs_hold_over_the_speed_range() {
+    let model = rig();
+    let spec8 = AmbPlantSpec::thesis_rig_hinf(0.002);
+    let pd = widen_to_sensors(&law("configs/rig-pd-controller.toml"), &["s5".to_string(), "s11".to_string()], &spec8).unwrap();
+    let pd_peak = check_loop(&model, &spec8, 40, 151.0, &pd).unwrap().peak_h;
+    for file in ["configs/rig-hinf-hard.toml", "configs/rig-hinf-soft.toml", "configs/rig-hinf-hard-0.toml", "configs/rig-hinf-soft-0.toml"] {
+        let names: Vec<String> = config(file).sensors.iter().map(|s| s.name.clone()).collect();
+        let planes: Vec<String> = spec8.sensors.iter().map(|s| s.station.clone()).collect();
+        assert_eq!(names, planes, "{file}");
+        let k = law(file);
+        for i in 0..=157 {
+            let w = 4.0 * i as f64;
+            let a = rotorsim::control::amb_design::loop_abscissa(&model, &spec8, 40, w, &k).unwrap();
+            assert!(a < 0.0, "{file}: unstable at {w} rad/s (max Re {a})");
+        }
+        for w in [0.0, 151.0, 314.0] {
+            let radius = sampled_spectral_radius(&model, &spec8, 40, w, &k, 8192.0).unwrap();
+            assert!(radius < 1.0, "{file}: sampled at {w} rad/s, spectral radius {radius}");
+        }
+        if file.contains("hard") {
+            let peak = check_loop(&model, &spec8, 40, 151.0, &k).unwrap().peak_h;
+            assert!(peak < pd_peak, "{file}: peak sigma(H) {peak} not below PD's {pd_peak}");
         }
     }
 }
@@ -123,7 +156,8 @@ fn state_space(lti: rotorsim::controller::Lti) -> StateSpace {
 #[test]
 fn lti_design_of_151_fails_at_314_where_the_lpv_controller_holds() {
     let model = rig();
-    let lti = law("configs/rig-hinf-hard.toml");
+    // The first reading's design: the eight-signal ones hold at 314 rad/s too (previous test).
+    let lti = law("configs/rig-hinf-hard-static.toml");
     let at_151 = check_loop(&model, &spec(), 40, 151.0, &lti).unwrap();
     let at_314 = check_loop(&model, &spec(), 40, 314.0, &lti).unwrap();
     assert!(at_151.stable(), "LTI at its design speed: {at_151:?}");

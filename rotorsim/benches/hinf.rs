@@ -37,19 +37,25 @@ fn main() {
         ours.insert(name, t);
     }
 
-    // The rig design of docs/CONTROL.md: hard preset, 18 modes at 151 rad/s, augmented order 44,
-    // including the plant assembly and the modal reduction.
+    // The committed rig design of docs/CONTROL.md (configs/rig-hinf-hard.toml): hard preset, eight
+    // sensor signals, 10 modes at 151 rad/s, augmented order 36, including the plant assembly
+    // and the modal reduction.
     let rig = std::fs::read_to_string(root.join("configs/rig.toml")).unwrap();
     let model = RotorModel::assemble(&RotorConfig::from_toml(&rig).unwrap()).unwrap();
-    let options = AmbDesignOptions { modes: 18, speed: 151.0, weights: HinfWeights::preset("hard").unwrap(), order: None };
+    let options = AmbDesignOptions { modes: 10, speed: 151.0, weights: HinfWeights::preset("hard").unwrap(), order: None };
+    let (t8, design) = best_of(5, || design_amb_hinf(&model, &AmbPlantSpec::thesis_rig_hinf(0.002), &options).unwrap());
+    println!("rotorsim: rig hard design, eight signals (augmented order {}): {t8:.6} s, gamma {:.6}, {} gamma values", design.augmented_order, design.synthesis.gamma, design.synthesis.iterations);
+    // The first reading's design (configs/rig-hinf-hard-static.toml): inner sensors, 18 modes,
+    // augmented order 44; the LPV designs below are built on it, so their ratios are to this one.
+    let options = AmbDesignOptions { modes: 18, speed: 151.0, weights: HinfWeights::preset("hard-static").unwrap(), order: None };
     let (t, design) = best_of(5, || design_amb_hinf(&model, &AmbPlantSpec::thesis_rig(0.002), &options).unwrap());
-    println!("rotorsim: rig hard design (augmented order {}): {t:.6} s, gamma {:.6}, {} gamma values", design.augmented_order, design.synthesis.gamma, design.synthesis.iterations);
+    println!("rotorsim: rig hard design, first reading (augmented order {}): {t:.6} s, gamma {:.6}, {} gamma values", design.augmented_order, design.synthesis.gamma, design.synthesis.iterations);
 
     // The rig's gain-scheduled design (docs/CONTROL.md, Riccati method): hard preset, 4 modes,
     // vertices at 0 and 628 rad/s, in the state scaling `design lpv` uses; the ratio to the LTI
     // design above is measured in the same run.
     let spec = AmbPlantSpec::thesis_rig(0.0);
-    let weights = HinfWeights::preset("hard").unwrap();
+    let weights = HinfWeights::preset("hard-static").unwrap();
     let mut vertices: Vec<_> = [0.0, 628.0].iter().map(|&w| augmented_plant(&plant_with_modes(&model, &spec, 4, w).unwrap(), &weights).unwrap()).collect();
     let scaling = balancing_scaling(&vertices[0].sys.a);
     for v in &mut vertices {

@@ -5,7 +5,7 @@
 //! damping and 0.2 % modal damping, the AMB low-pass, continuous and sampled at 8192 Hz.
 
 use rotorsim::control::amb_design::{check_loop_with, design_amb_hinf, least_damped_below, loop_abscissa, sampled_spectral_radius, stability_onset, AmbDesignOptions};
-use rotorsim::control::amb_plant::{AmbPlantSpec, HinfWeights};
+use rotorsim::control::amb_plant::{widen_to_sensors, AmbPlantSpec, HinfWeights};
 use rotorsim::control::StateSpace;
 use rotorsim::rotor::RotorModel;
 
@@ -30,22 +30,7 @@ fn check() -> AmbPlantSpec {
 /// The rig's PD (inner sensors only) as a controller of the eight-signal plant: zero columns for
 /// the end sensors, so its `H` is measured on the same outputs.
 fn pd_on_eight_signals() -> StateSpace {
-    let k = pd();
-    let spec = check();
-    let mut b = faer::Mat::<f64>::zeros(k.order(), 2 * spec.sensors.len());
-    let mut d = faer::Mat::<f64>::zeros(k.outputs(), 2 * spec.sensors.len());
-    for (i, name) in ["s5", "s11"].iter().enumerate() {
-        let j = spec.sensors.iter().position(|s| s.station == *name).unwrap();
-        for axis in 0..2 {
-            for r in 0..k.order() {
-                b[(r, 2 * j + axis)] = k.b[(r, 2 * i + axis)];
-            }
-            for r in 0..k.outputs() {
-                d[(r, 2 * j + axis)] = k.d[(r, 2 * i + axis)];
-            }
-        }
-    }
-    StateSpace { b, d, ..k }
+    widen_to_sensors(&pd(), &["s5".to_string(), "s11".to_string()], &check()).unwrap()
 }
 
 fn worst_over(model: &RotorModel, k: &StateSpace, speeds: impl Iterator<Item = f64>) -> (f64, f64) {

@@ -155,5 +155,5 @@ fn pd_loop_multiloop_margin_is_exact_and_destabilises_at_w_crit() {
 fn hinf_loop_multiloop_margin_is_exact_and_destabilises_at_w_crit() {
     let model = rig();
     let plant = plant_with_modes(&model, &AmbPlantSpec::thesis_rig(0.002), 18, 151.0).unwrap();
-    check(&plant, &controller("rig-hinf-hard.toml"), "H-inf hard, 18 modes, 151 rad/s");
+    check(&plant, &controller("rig-hinf-hard-static.toml"), "H-inf hard (first reading, inner sensors), 18 modes, 151 rad/s");
 }

@@ -197,6 +197,25 @@ pub fn amb_plant(rotor: &ReducedRotor, model: &RotorModel, spec: &AmbPlantSpec, 
     })
 }
 
+/// `k` (inputs: 2 signals per sensor of `sensors`) as a controller of `spec`'s sensors: the
+/// columns of the sensors it does not use are zero. Every sensor of `k` must be in `spec`.
+pub fn widen_to_sensors(k: &StateSpace, sensors: &[String], spec: &AmbPlantSpec) -> Result<StateSpace, String> {
+    let mut b = Mat::<f64>::zeros(k.order(), 2 * spec.sensors.len());
+    let mut d = Mat::<f64>::zeros(k.outputs(), 2 * spec.sensors.len());
+    for (i, name) in sensors.iter().enumerate() {
+        let j = spec.sensors.iter().position(|s| &s.station == name).ok_or_else(|| format!("sensor \"{name}\" is not one of the design's sensors"))?;
+        for axis in 0..2 {
+            for r in 0..k.order() {
+                b[(r, 2 * j + axis)] = k.b[(r, 2 * i + axis)];
+            }
+            for r in 0..k.outputs() {
+                d[(r, 2 * j + axis)] = k.d[(r, 2 * i + axis)];
+            }
+        }
+    }
+    Ok(StateSpace { b, d, ..k.clone() })
+}
+
 /// First-order weight of template (3.25), per channel: `W(s) = w (s/a + 1) / (s/(a b) + 1)`;
 /// DC gain `w`, high-frequency gain `b w`. `b = 1` (or `a = inf`) is the static gain `w`.
 #[derive(Clone, Copy, Debug, PartialEq)]

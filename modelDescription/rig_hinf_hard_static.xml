@@ -1,0 +1,67 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Thesis rig H-infinity (hard-static), gamma 0.5170, 44 states, 8192 Hz" guid="{f87c4a38-23d1-c9bf-c6be-5d67883b05fd}" description="Magnetic-bearing controller, state-space, sampled at 8192 Hz (zero-order hold). Inputs: sensor displacements (station frame, relative to the housing), rotated into the sensor axes; outputs: control currents of the bearing axes, as the amb FMU takes them." version="0.1.0" generationTool="rotorfmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+      <DisplayUnit name="mm" factor="1000"/>
+      <DisplayUnit name="um" factor="1000000"/>
+    </Unit>
+    <Unit name="A">
+      <BaseUnit A="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusWarning" description="Warnings: the FMU continued"/>
+    <Category name="logStatusDiscard" description="A step could not be completed; the last good state is kept"/>
+    <Category name="logStatusError" description="Rejected calls and invalid values; the FMU state is unchanged"/>
+    <Category name="logStatusFatal" description="Internal failures; the instance must be freed"/>
+    <Category name="logCalls" description="Every fmi2 call with its arguments"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="1" stepSize="1.220703125e-4"/>
+  <VendorAnnotations>
+    <Tool name="rotorfmu">
+      <Description file="resources/description.toml" sha256="34b297f00841765cc56c09603c126486e7560ab65a03afde5540976449045a5a"/>
+    </Tool>
+  </VendorAnnotations>
+  <ModelVariables>
+    <ScalarVariable name="s5.rz" valueReference="0" description="Rotor displacement along z at sensor s5 (station frame, relative to the housing)" causality="input" variability="continuous">
+      <Real unit="m" displayUnit="um" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="s5.ry" valueReference="1" description="Rotor displacement along y at sensor s5 (station frame, relative to the housing)" causality="input" variability="continuous">
+      <Real unit="m" displayUnit="um" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="s11.rz" valueReference="2" description="Rotor displacement along z at sensor s11 (station frame, relative to the housing)" causality="input" variability="continuous">
+      <Real unit="m" displayUnit="um" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="s11.ry" valueReference="3" description="Rotor displacement along y at sensor s11 (station frame, relative to the housing)" causality="input" variability="continuous">
+      <Real unit="m" displayUnit="um" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="amb_de.i_z" valueReference="4" description="Control current of bearing axis 1 at amb_de" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <ScalarVariable name="amb_de.i_y" valueReference="5" description="Control current of bearing axis 2 at amb_de" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <ScalarVariable name="amb_nde.i_z" valueReference="6" description="Control current of bearing axis 1 at amb_nde" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+    <ScalarVariable name="amb_nde.i_y" valueReference="7" description="Control current of bearing axis 2 at amb_nde" causality="output" variability="continuous" initial="calculated">
+      <Real unit="A"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
