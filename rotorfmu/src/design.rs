@@ -235,6 +235,7 @@ pub fn hinf_rig_with_inner_pd(args: &RigDesignArgs, inner_pd: Option<&Path>) -> 
         }
     };
     let design_seconds = started.elapsed().as_secs_f64();
+    let closed_loop_norm = if design.synthesis.closed_loop.is_stable().map_err(at)? { Some(hinf_norm(&design.synthesis.closed_loop, 1e-6).map_err(at)?.value) } else { None };
     let (pd_config, pd) = controller_law(args.pd_controller)?;
     // The PD reference keeps the rig's four inner signals (thesis 3.3.1): as a controller of the
     // design's sensors it ignores the others, so both loops are compared on the same H, S_o, T_o.
@@ -317,6 +318,10 @@ pub fn hinf_rig_with_inner_pd(args: &RigDesignArgs, inner_pd: Option<&Path>) -> 
         "outer_controller_order": outer_order,
         "gamma": design.synthesis.gamma,
         "gamma_rejected": design.synthesis.gamma_infeasible,
+        // What the controller achieves, independently of the gamma iteration (Hamiltonian
+        // bisection on the augmented closed loop): on the eight-signal plants the iteration stops
+        // far above it, where `I - YX/gamma^2` is singular to working precision (docs/CONTROL.md).
+        "closed_loop_norm": closed_loop_norm,
         "design_seconds": design_seconds,
         "controller_order_synthesised": design.synthesis.controller.order(),
         "controller_order": design.controller.order(),
@@ -339,8 +344,9 @@ pub fn hinf_rig_with_inner_pd(args: &RigDesignArgs, inner_pd: Option<&Path>) -> 
         "pd_checks": pd_checks.iter().map(check_json).collect::<Vec<_>>(),
     });
     eprintln!(
-        "gamma {:.6} (order {} -> {}), design loop max Re {:.3e}; {} modes:",
+        "gamma {:.6}, closed-loop norm {} (order {} -> {}), design loop max Re {:.3e}; {} modes:",
         design.synthesis.gamma,
+        closed_loop_norm.map(|n| format!("{n:.6}")).unwrap_or_else(|| "unstable".into()),
         design.synthesis.controller.order(),
         design.controller.order(),
         design_check.max_real_part,

@@ -247,16 +247,22 @@ fn rig(rotor: &Path, options: &std::collections::HashMap<&str, String>, output: 
     let method = method(options, "central")?;
     let omega_max = number("--omega-max", 628.0)?;
     let sample_rate = number("--sample-rate", 8192.0)?;
+    // The eight-signal presets design on 10 modes, the first reading's on 18 (docs/CONTROL.md).
+    let first_reading = HinfWeights::is_static_preset(preset);
     let modes = match options.get("--modes") {
         Some(v) => v.parse::<usize>().ok().filter(|&m| m > 0).ok_or_else(|| format!("design lpv: --modes must be a positive integer, got '{v}'"))?,
-        None => 18,
+        None if first_reading => 18,
+        None => 10,
     };
     let pd_path = PathBuf::from(options.get("--pd-controller").cloned().unwrap_or_else(|| "configs/rig-pd-controller.toml".into()));
     let (pd_config, _) = controller_law(&pd_path)?;
     let text = std::fs::read_to_string(rotor).map_err(|e| at(e.to_string()))?;
     let model = RotorModel::assemble(&RotorConfig::from_toml(&text).map_err(at)?).map_err(at)?;
-    let spec = AmbPlantSpec::thesis_rig(nonnegative(options, "--damping", 0.0)?);
-    let check_spec = AmbPlantSpec::thesis_rig(nonnegative(options, "--check-damping", 0.0)?);
+    // The signals of the preset: all four sensor planes and disturbances at the disks for `hard`
+    // and `soft`, the inner sensors for the `*-static` first reading (as `design hinf`).
+    let signals = |damping: f64| if first_reading { AmbPlantSpec::thesis_rig(damping) } else { AmbPlantSpec::thesis_rig_hinf(damping) };
+    let spec = signals(nonnegative(options, "--damping", 0.0)?);
+    let check_spec = signals(nonnegative(options, "--check-damping", 0.0)?);
     // Vertices at 0 and omega_max: the reduced plant at rest with the gyroscopic term fed back
     // (Fig. 3.19), so only A depends on the speed; one state scaling for both.
     let mut vertices = [0.0, omega_max]
@@ -346,8 +352,8 @@ fn rig(rotor: &Path, options: &std::collections::HashMap<&str, String>, output: 
         design.controllers[0].order(),
         sample_rate
     );
-    for s in &pd_config.sensors {
-        out.push_str(&format!("[[model.sensors]]\nname = \"{}\"\naxis_angle = {:?}\n\n", s.name, s.axis_angle));
+    for s in &spec.sensors {
+        out.push_str(&format!("[[model.sensors]]\nname = \"{}\"\naxis_angle = {:?}\n\n", s.station, s.axis_angle));
     }
     for a in &pd_config.actuators {
         out.push_str(&format!("[[model.actuators]]\nname = \"{}\"\n\n", a.name));

@@ -124,3 +124,49 @@ fn the_28_state_reductions_keep_stability_and_performance() {
         assert!((pr - pf).abs() <= 0.1 * pf, "{preset}: reduction moved the peak of H from {pf} to {pr}");
     }
 }
+
+/// The scheduled central controller (`design lpv --rotor ... --preset hard`, thesis 3.5-3.6) on
+/// the eight-signal plants: vertices at 0 and 628 rad/s on the 10-mode design model, the vertex
+/// controllers interpolated as the controller FMU does (3.41). Stable on the 40-mode model at
+/// every frozen speed of a 4 rad/s grid of [0, 628] rad/s (measured worst -4.33 1/s at 628), with
+/// the peak of H of the LTI hard design (measured 3.40e-6 against 3.43e-6 m/N). Not committed as
+/// an FMU, and not certified for a varying speed (docs/CONTROL.md).
+#[test]
+fn the_eight_signal_lpv_design_holds_at_every_frozen_speed() {
+    use rotorsim::control::amb_design::plant_with_modes;
+    use rotorsim::control::amb_plant::{augmented_plant, balancing_scaling, scale_states};
+    use rotorsim::control::dense::scale;
+    use rotorsim::control::hinf_lpv::{central_scheduled_synthesis, CentralScheduledOptions};
+    let model = rig();
+    let spec = AmbPlantSpec::thesis_rig_hinf(DAMPING);
+    let weights = HinfWeights::preset("hard").unwrap();
+    let mut vertices: Vec<_> = [0.0, 628.0].iter().map(|&w| augmented_plant(&plant_with_modes(&model, &spec, MODES, w).unwrap(), &weights).unwrap()).collect();
+    let scaling = balancing_scaling(&vertices[0].sys.a);
+    for v in &mut vertices {
+        v.sys = scale_states(&v.sys, &scaling);
+    }
+    let design = central_scheduled_synthesis(&vertices, &CentralScheduledOptions::default()).unwrap();
+    println!("eight-signal LPV: pair at {:.4}, vertex norms {:?}", design.riccati_gamma, design.vertex_norms);
+    let (k0, k1) = (&design.controllers[0], &design.controllers[1]);
+    let at = |speed: f64| {
+        let l = speed / 628.0;
+        StateSpace::new(&scale(&k0.a, 1.0 - l) + &scale(&k1.a, l), k0.b.clone(), k0.c.clone(), k0.d.clone()).unwrap()
+    };
+    let mut worst = (f64::NEG_INFINITY, 0.0);
+    for i in 0..=157 {
+        let w = 4.0 * i as f64;
+        let a = loop_abscissa(&model, &check(), CHECK_MODES, w, &at(w)).unwrap();
+        if a > worst.0 {
+            worst = (a, w);
+        }
+    }
+    println!("eight-signal LPV: worst max Re {:.3} at {} rad/s", worst.0, worst.1);
+    assert!(worst.0 < 0.0, "unstable at {} rad/s ({})", worst.1, worst.0);
+    let lti = design_amb_hinf(&model, &spec, &AmbDesignOptions { modes: MODES, speed: 151.0, weights, order: None }).unwrap().controller;
+    let peak = |k: &StateSpace| check_loop_with(&model, &check(), CHECK_MODES, 151.0, k, false).unwrap().peak_h;
+    let (p_lpv, p_lti) = (peak(&at(151.0)), peak(&lti));
+    println!("peak sigma(H) at 151 rad/s: LPV {p_lpv:.4e}, LTI {p_lti:.4e}");
+    // Thesis 3.6.2: the gain-scheduled design performs somewhat worse than the LTI one; here
+    // within 10 % either way.
+    assert!((p_lpv - p_lti).abs() <= 0.1 * p_lti);
+}
