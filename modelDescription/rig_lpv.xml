@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="Thesis rig LPV H-infinity (hard), gamma 0.5825, 44 states, 8192 Hz" guid="{c4614af0-9933-aed9-cf04-a1926c065448}" description="Magnetic-bearing controller, gain-scheduled (LPV) state-space, sampled at 8192 Hz (zero-order hold). Inputs: sensor displacements (station frame, relative to the housing), rotated into the sensor axes; outputs: control currents of the bearing axes, as the amb FMU takes them." version="0.1.0" generationTool="rotorfmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="Thesis rig LPV H-infinity (hard-static), gamma 0.5825, 44 states, 8192 Hz" guid="{947b69b5-0955-8449-e23c-5481884da761}" description="Magnetic-bearing controller, gain-scheduled (LPV) state-space, sampled at 8192 Hz (zero-order hold). Inputs: sensor displacements (station frame, relative to the housing), rotated into the sensor axes; outputs: control currents of the bearing axes, as the amb FMU takes them." version="0.1.0" generationTool="rotorfmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="controller" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -26,7 +26,7 @@
   <DefaultExperiment startTime="0" stopTime="1" stepSize="1.220703125e-4"/>
   <VendorAnnotations>
     <Tool name="rotorfmu">
-      <Description file="resources/description.toml" sha256="716e91b522fb17d71ef6129bbe7aa2a2d97f8eefd9a8fb5bcae32e1a40d39fc7"/>
+      <Description file="resources/description.toml" sha256="c89fc2347ea9ad537fa8d79f626137e842cc12c7aa6c7263998a93e162c46932"/>
     </Tool>
   </VendorAnnotations>
   <ModelVariables>
