@@ -193,6 +193,70 @@ fn augmented_plant_channels_are_the_weighted_plant() {
     }
 }
 
+/// The disturbance channel at a disk (`AmbPlantSpec::disturbance_stations`, the eight-signal
+/// designs): `z_y / w_x = W_yi G_y,disk W_d`, with `G_y,disk` combined by hand from the reduced
+/// rotor's receptances and the bearings' negative stiffness through their low-pass (no control
+/// current); the measurement sees the same force unweighted by `W_yi`: `G_y,disk W_d`. Tolerance
+/// 1e-8 of the largest entry: two routes through the same modal basis (measured 2e-15).
+#[test]
+fn augmented_plant_disk_disturbance_channel_is_the_weighted_receptance() {
+    let model = rig();
+    let rotor = ReducedRotor::new(&model, Reduction::Modes(8)).unwrap();
+    let mut spec = rig_spec(true);
+    spec.disturbance_stations = vec!["disk4".into()];
+    let (omega, w) = (151.0, 250.0);
+    let plant = amb_plant(&rotor, &model, &spec, omega).unwrap();
+    let mut weights = HinfWeights::preset("hard").unwrap();
+    weights.effort_signal = rotorsim::control::amb_plant::EffortSignal::Current;
+    let aug = augmented_plant(&plant, &weights).unwrap();
+    let (na, ns) = (spec.actuators.len(), spec.sensors.len());
+    assert_eq!(aug.nw, 2 * na + 2 * ns + 2);
+    let p = aug.sys.frequency_response(w).unwrap();
+    // By hand: f at disk4 (unit, z then y); AMB station forces f_a = L k_s r_a, r_a = G_ad f + G_aa f_a.
+    let dofs = model.dof_count();
+    let receptance = |to: usize, from: usize| {
+        let mut f = vec![C::new(0.0, 0.0); dofs];
+        f[from] = C::new(1.0, 0.0);
+        rotor.harmonic_response(omega, w, &f, to)
+    };
+    let st = |name: &str| { let s = model.station(name).unwrap(); [s.rz, s.ry] };
+    let amb_dofs: Vec<usize> = spec.actuators.iter().flat_map(|a| st(&a.station)).collect();
+    let disk = st("disk4");
+    let amb = &spec.actuators[0].amb;
+    let low_ks = C::new(amb.omega_cut, 0.0) / C::new(amb.omega_cut, w) * amb.k_s();
+    let lhs: Vec<Vec<C>> = (0..2 * na).map(|r| (0..2 * na).map(|c| C::new(if r == c { 1.0 } else { 0.0 }, 0.0) - receptance(amb_dofs[r], amb_dofs[c]) * low_ks).collect()).collect();
+    let rhs: Vec<Vec<C>> = (0..2 * na).map(|r| (0..2).map(|c| receptance(amb_dofs[r], disk[c])).collect()).collect();
+    let r_amb = solve(lhs, rhs);
+    let template = |w8: &Weight, w: f64| C::new(w8.gain, 0.0) * C::new(1.0, w / w8.corner) / C::new(1.0, w / (w8.corner * w8.ratio));
+    let (wy, wd) = (template(&weights.displacement, w), weights.disturbance.gain);
+    let column = 2 * na + 2 * ns; // w_x after w_d and w_n
+    let mut scale = 0.0f64;
+    let mut expected = vec![[C::new(0.0, 0.0); 2]; 2 * ns];
+    for (s, sensor) in spec.sensors.iter().enumerate() {
+        let rot = axis_rotation(sensor.axis_angle);
+        let to = st(&sensor.station);
+        for c in 0..2 {
+            let mut disp = [C::new(0.0, 0.0); 2];
+            for (q, &dof) in to.iter().enumerate() {
+                disp[q] = receptance(dof, disk[c]) + (0..2 * na).map(|k| receptance(dof, amb_dofs[k]) * low_ks * r_amb[k][c]).sum::<C>();
+            }
+            for axis in 0..2 {
+                let y = disp[0] * rot[axis][0] + disp[1] * rot[axis][1];
+                expected[2 * s + axis][c] = y;
+                scale = scale.max(y.norm());
+            }
+        }
+    }
+    for r in 0..2 * ns {
+        for c in 0..2 {
+            let z = p[(r, column + c)];
+            assert!((z - expected[r][c] * wy * wd).norm() <= 1e-8 * scale * wy.norm() * wd, "z_y row {r}, disk axis {c}");
+            let y = p[(2 * ns + 2 * na + r, column + c)];
+            assert!((y - expected[r][c] * wd).norm() <= 1e-8 * scale * wd, "measurement row {r}, disk axis {c}");
+        }
+    }
+}
+
 /// The inner-loop plant (thesis Fig. 3.7): closing an outer controller `K_o` around it is the
 /// same closed loop as `K_pd + K_o` around the original plant. With `K_o = K - K_pd` for the
 /// Riccati design `K` of the original problem, the two closed loops' transfer functions agree to

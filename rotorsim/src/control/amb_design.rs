@@ -318,8 +318,8 @@ pub fn least_damped_below(model: &RotorModel, spec: &AmbPlantSpec, modes: usize,
     }))
 }
 
-/// The stable speeds of a grid: `(first, last)` of the longest run of consecutive grid speeds
-/// with a stable loop on the given model, containing `anchor` when the anchor speed is stable.
+/// The stable bands of a speed grid: `(first, last)` of every run of consecutive grid speeds with
+/// a stable loop on the given model, in grid order.
 pub fn stable_band(model: &RotorModel, spec: &AmbPlantSpec, modes: usize, controller: &StateSpace, speeds: &[f64]) -> Result<Vec<(f64, f64)>, String> {
     let mut runs: Vec<(f64, f64)> = Vec::new();
     let mut open: Option<f64> = None;

@@ -71,9 +71,7 @@ impl AmbPlantSpec {
             disturbance_stations: Vec::new(),
         }
     }
-}
 
-impl AmbPlantSpec {
     /// The H-infinity designs' signals (thesis 3.3.1, footnote: "K considers all eight sensor
     /// outputs while PD uses the four displacement signals at the magnetic bearings only"): the
     /// four sensor planes, driven end (`coupling`, node 1), `s5`, `s11` and the non-driven end
