@@ -117,6 +117,46 @@ fn lag_fmu(dir: &Path, defines: &[&str]) -> PathBuf {
     fmu
 }
 
+/// The second hand-written C FMU (tests/data/drive_fmu: an integrator with a bounded input and
+/// an Integer, a Boolean and a String parameter), compiled with `cc` and the given defines.
+fn drive_fmu(dir: &Path, defines: &[&str]) -> PathBuf {
+    let data = workspace().join("tests/data/drive_fmu");
+    let so = dir.join("drive.so");
+    let o = Command::new("cc").args(["-shared", "-fPIC", "-O1"]).args(defines).arg("-o").arg(&so).arg(data.join("drive.c")).output().expect("cc not found");
+    assert!(o.status.success(), "cc failed: {}", String::from_utf8_lossy(&o.stderr));
+    let fmu = dir.join("drive.fmu");
+    write_entries(&fmu, &[("modelDescription.xml".into(), std::fs::read(data.join("modelDescription.xml")).unwrap()), ("binaries/linux64/drive.so".into(), std::fs::read(&so).unwrap())]);
+    fmu
+}
+
+#[test]
+fn start_values_are_read_back_and_a_wrong_one_is_named_with_both_values() {
+    let dir = scratch("start");
+    // Good: every parameter (Real, Integer, Boolean, String with an entity) and the input
+    // read back their start, in Initialization Mode and after it.
+    let fmu = drive_fmu(&dir, &[]);
+    let json = dir.join("r.json");
+    let (o, text) = verify(&[&fmu, Path::new("--json"), &json]);
+    assert!(o.status.success(), "{text}");
+    assert!(text.contains("PASS run.start-values\n"), "{text}");
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(report["info"]["probe.start-values"]["checked_in_initialization"], 5, "{report}");
+    assert_eq!(report["info"]["probe.start-values"]["checked_after_initialization"], 5, "{report}");
+    // start="1" in the XML, fmi2GetReal returns 0 right after instantiation.
+    let fmu = drive_fmu(&dir, &["-DZERO_START"]);
+    let (o, text) = verify(&[&fmu]);
+    assert_fails_with(&o, &text, "run.start-values", &["variable 'gain'", "in Initialization Mode", "declared start=\"1\" (1.0), the FMU returns 0.0"]);
+    assert_fails_with(&o, &text, "run.start-values", &["variable 'gain'", "after fmi2ExitInitializationMode", "declared start=\"1\" (1.0), the FMU returns 0.0"]);
+    // Integer, Boolean and String exactly.
+    let fmu = drive_fmu(&dir, &["-DWRONG_OTHER_STARTS"]);
+    let (o, text) = verify(&[&fmu]);
+    assert_fails_with(&o, &text, "run.start-values", &["variable 'order'", "declared start=\"3\" (3), the FMU returns 4"]);
+    assert_fails_with(&o, &text, "run.start-values", &["variable 'enabled'", "declared start=\"true\" (true (1)), the FMU returns false (0)"]);
+    assert_fails_with(&o, &text, "run.start-values", &["variable 'label'", "the FMU returns \"other\""]);
+    assert!(!text.contains("FAIL run.start-values: variable 'gain'"), "{text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn a_project_fmu_passes_and_the_reports_say_so() {
     let dir = scratch("good");

@@ -62,6 +62,7 @@ pub const RULES: &[(&str, &str)] = &[
     ("binary.glibc", "the newest GLIBC symbol version the binary needs (a finding above --max-glibc)"),
     ("run.platform", "fmi2GetTypesPlatform is \"default\" and fmi2GetVersion \"2.0\" (FMI 2.0, 2.1.4)"),
     ("run.sequence", "instantiate with the declared GUID and resource URI, setup, initialise, step to the stop time, get all outputs each step, terminate, free (FMI 2.0, 4.2.4)"),
+    ("run.start-values", "every variable with initial=\"exact\" and every input reads back its declared start in Initialization Mode (Real bit for bit); parameters, constants and inputs also after initialisation (FMI 2.0, 2.2.7, 4.2.4)"),
     ("run.outputs-finite", "every Real/Integer/Boolean output is finite after every step"),
     ("run.repeat-instantiate", "20 instances in turn: instantiate, initialise, step, terminate, free"),
     ("run.two-instances", "unless canBeInstantiatedOnlyOncePerProcess: two instances alive at once, stepped in turn, give identical outputs (FMI 2.0, 2.1.5)"),

@@ -20,6 +20,7 @@ const RESULT_MARK: &str = "VERIFY-PROBE-RESULT ";
 /// The probes, in the order they run, with the rule each reports under.
 pub const PROBES: &[(&str, &str)] = &[
     ("simulate", "run.sequence"),
+    ("start-values", "run.start-values"),
     ("step-before-init", "misuse.step-before-init"),
     ("wrong-guid", "misuse.wrong-guid"),
     ("non-positive-step", "misuse.non-positive-step"),
@@ -442,6 +443,7 @@ fn child(name: &str, dir: &Path, findings: &mut Vec<Finding>, info: &mut Value) 
             info["steps_compared"] = json!(n);
             Ok(())
         }
+        "start-values" => start_values(&ctx, findings, info),
         "fmu-state" | "serialize-state" => state_round_trip(&ctx, name == "serialize-state", findings, info),
         other => Err(fail(format!("unknown probe '{other}'"))),
     }
@@ -451,6 +453,123 @@ fn expect_rejected(ctx: &Ctx, findings: &mut Vec<Finding>, call: &str, status: c
     if status != ffi::ERROR && status != ffi::FATAL {
         findings.push(ctx.finding(call, format!("{call} returned {}; an illegal call must be rejected with fmi2Error (FMI 2.0, 4.2.4){}", status_name(status), inst.log_tail())));
     }
+}
+
+/// A variable whose declared start value the FMU must return.
+struct StartCheck<'a> {
+    name: &'a str,
+    vr: u32,
+    t: VarType,
+    start: &'a str,
+    /// The standard also fixes the value after initialisation (parameters, constants, inputs).
+    after_init: bool,
+}
+
+/// What the FMU returned for one variable, formatted, and whether it equals the declared start
+/// (Real bit for bit, Integer / Enumeration / Boolean / String exactly). None: start unparseable
+/// (xml.start-values reports that).
+fn read_start(inst: &Instance, v: &StartCheck) -> Result<Option<(bool, String, String)>, Finding> {
+    let ctx = inst.ctx;
+    let vr = [v.vr as c_uint];
+    let start = v.start.trim();
+    match v.t {
+        VarType::Real => {
+            let Ok(declared) = start.parse::<f64>() else { return Ok(None) };
+            let get = ctx.need(ctx.api.fmi2GetReal, "fmi2GetReal")?;
+            let mut x = 0.0f64;
+            mark(&format!("fmi2GetReal of '{}'", v.name));
+            inst.check(&format!("fmi2GetReal of '{}'", v.name), unsafe { get(inst.c, vr.as_ptr(), 1, &mut x) })?;
+            Ok(Some((x.to_bits() == declared.to_bits(), format!("{declared:?}"), format!("{x:?}"))))
+        }
+        VarType::Integer | VarType::Enumeration | VarType::Boolean => {
+            let declared: c_int = match (v.t, start) {
+                (VarType::Boolean, "true" | "1") => 1,
+                (VarType::Boolean, "false" | "0") => 0,
+                (VarType::Boolean, _) => return Ok(None),
+                _ => match start.parse::<i32>() {
+                    Ok(n) => n,
+                    Err(_) => return Ok(None),
+                },
+            };
+            let (get, call) = if v.t == VarType::Boolean { (ctx.need(ctx.api.fmi2GetBoolean, "fmi2GetBoolean")?, "fmi2GetBoolean") } else { (ctx.need(ctx.api.fmi2GetInteger, "fmi2GetInteger")?, "fmi2GetInteger") };
+            let mut x: c_int = 0;
+            mark(&format!("{call} of '{}'", v.name));
+            inst.check(&format!("{call} of '{}'", v.name), unsafe { get(inst.c, vr.as_ptr(), 1, &mut x) })?;
+            let show = |n: c_int| if v.t == VarType::Boolean { match n { 0 => "false (0)".to_string(), 1 => "true (1)".to_string(), n => format!("{n} (neither fmi2False nor fmi2True)") } } else { n.to_string() };
+            Ok(Some((x == declared, show(declared), show(x))))
+        }
+        VarType::String => {
+            let get = ctx.need(ctx.api.fmi2GetString, "fmi2GetString")?;
+            let mut p: *const c_char = std::ptr::null();
+            mark(&format!("fmi2GetString of '{}'", v.name));
+            inst.check(&format!("fmi2GetString of '{}'", v.name), unsafe { get(inst.c, vr.as_ptr(), 1, &mut p) })?;
+            let x = c_str_or(p, "(NULL)");
+            // The attribute value as written (XML entities resolved), not trimmed.
+            Ok(Some((!p.is_null() && x == v.start, format!("{:?}", v.start), if p.is_null() { x } else { format!("{x:?}") })))
+        }
+    }
+}
+
+/// FMI 2.0, 2.2.7 (`start`, `initial`) with the state machine of 4.2.4: fmi2GetXXX is not
+/// allowed in Instantiated state, so the first read is in Initialization Mode, right after
+/// fmi2EnterInitializationMode with no fmi2SetXXX before it. There every variable with
+/// initial="exact" (after the defaults of the table: parameters, constants, and outputs/locals
+/// declared exact) and every input (start required, used until set) holds its start value: in
+/// Initialization Mode these are the knowns (2.2.8). After fmi2ExitInitializationMode the
+/// standard still fixes the parameters (nothing set them), the constants and the inputs (not
+/// set); exact outputs/locals may change at the initial event, approx variables are only the
+/// guess the initialisation iterates from, and calculated ones have no start.
+fn start_values(ctx: &Ctx, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(), Finding> {
+    let checks: Vec<StartCheck> = ctx
+        .md
+        .variables
+        .iter()
+        .filter_map(|v| {
+            let (vr, t, start) = (v.value_reference?, v.var_type?, v.start.as_deref()?);
+            let exact = v.effective_initial() == Some("exact");
+            let input = v.causality == "input";
+            if !(exact || input) {
+                return None;
+            }
+            let after_init = input || v.variability == "constant" || (exact && v.causality == "parameter");
+            Some(StartCheck { name: &v.name, vr, t, start, after_init })
+        })
+        .collect();
+    if checks.is_empty() {
+        info["skipped"] = json!("no variable with initial=\"exact\" or causality=\"input\" declares a start value");
+        return Ok(());
+    }
+    const MAX_REPORTED: usize = 20;
+    let mut wrong = 0usize;
+    let mut compare = |inst: &Instance, when: &str, after_init: bool| -> Result<usize, Finding> {
+        let mut n = 0;
+        for v in checks.iter().filter(|v| !after_init || v.after_init) {
+            let Some((equal, declared, read)) = read_start(inst, v)? else { continue };
+            n += 1;
+            if !equal {
+                wrong += 1;
+                if wrong <= MAX_REPORTED {
+                    findings.push(ctx.finding(
+                        &format!("variable '{}' (valueReference {}, {})", v.name, v.vr, v.t.name()),
+                        format!("{when}: declared start=\"{}\" ({declared}), the FMU returns {read} (FMI 2.0, 2.2.7)", v.start),
+                    ));
+                }
+            }
+        }
+        Ok(n)
+    };
+    let inst = ctx.initialized()?;
+    let in_init = compare(&inst, "in Initialization Mode, before any fmi2Set call", false)?;
+    ctx.exit_init(&inst)?;
+    let after = compare(&inst, "after fmi2ExitInitializationMode, nothing set", true)?;
+    inst.terminate()?;
+    drop(compare);
+    if wrong > MAX_REPORTED {
+        findings.push(ctx.finding("start values", format!("{} more mismatches not listed ({wrong} in all)", wrong - MAX_REPORTED)));
+    }
+    info["checked_in_initialization"] = json!(in_init);
+    info["checked_after_initialization"] = json!(after);
+    Ok(())
 }
 
 /// Number of communication steps of the plan.
