@@ -142,13 +142,15 @@ def hinf_controller_inputs():
 LPV_SPEEDS = (0.0, 628.0)  # configs/rig-lpv-hard.toml, [model.lpv] speeds: the vertices
 
 
-def lpv_controller_inputs():
+def lpv_controller_inputs(base=None):
     """controller_inputs, plus the scheduling input Omega: at the 0 rad/s vertex until 4 ms, a
     ramp across the whole scheduling range to the 628 rad/s vertex by 14 ms, held to 19 ms, and a
     step back to 314 rad/s (the middle, theta = 0) at 19 ms. The sensor signals are unchanged, so
     what differs from rig_hinf_hard's reference is the controller and its schedule: the vertex
-    controllers alone, their convex combination along the ramp, and a jump of the combination."""
-    inputs = controller_inputs()
+    controllers alone, their convex combination along the ramp, and a jump of the combination.
+    `base`: the sensor signals (controller_inputs; hinf_controller_inputs for the eight-signal
+    LPV designs)."""
+    inputs = (base or controller_inputs)()
     low, high = LPV_SPEEDS
     ramp = [min(max((t - 4e-3) / 10e-3, 0.0), 1.0) for t in inputs["time"]]
     omega = np.array([low + (high - low) * r for r in ramp])
@@ -275,6 +277,9 @@ SCENARIOS = {
     "rig_hinf_soft_static": Scenario(controller_inputs, 0.025, CONTROLLER_STEP),
     # The LPV controller (configs/rig-lpv-hard.toml) with its schedule Omega moving: lpv_controller_inputs.
     "rig_lpv": Scenario(lpv_controller_inputs, 0.025, CONTROLLER_STEP),
+    # The eight-signal LPV designs (configs/rig-lpv8-*.toml): all eight sensor signals and Omega.
+    "rig_lpv8_hard": Scenario(lambda: lpv_controller_inputs(hinf_controller_inputs), 0.025, CONTROLLER_STEP),
+    "rig_lpv8_soft": Scenario(lambda: lpv_controller_inputs(hinf_controller_inputs), 0.025, CONTROLLER_STEP),
     # rig_rotor: a 100 N pulse of 2 ms; rig_contact_rotor: 2 kN held, pressing nde into its
     # 0.825 mm ring from 15 ms on (the free rotor has nothing else to hold it): repeated contact.
     "rig_rotor": Scenario(lambda: rig_rotor_inputs(100.0, 0.012), 0.1, ROTOR_STEP, RIG_OUTPUTS),

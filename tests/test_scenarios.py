@@ -545,3 +545,26 @@ def test_hinf_runup_with_200_gcm_is_stable_and_follows_its_linear_loop():
         linear = runup.system_linear_amplitudes(name, speeds, runup.UNBALANCE_KG_M)
         for station in runup.REPORTED_STATIONS:
             np.testing.assert_allclose(run.amplitude(station, speeds), linear[station], rtol=0.03, err_msg=f"{name} {station}")
+
+
+def test_eight_signal_lpv_designs_in_the_impulse_at_rest_and_the_runup():
+    """Thesis 3.7.1-3.7.2 with the eight-signal LPV designs (rig_lpv8_hard, rig_lpv8_soft; the
+    controller scheduled on the speed at every step): at rest, 400 N for 15 ms at the NDE magnet,
+    the hard LPV loop's peak below PD's and its settling faster ("superior disturbance
+    rejection", "the settling time is always lower for the robust controllers"; measured 380 um,
+    0.061 s against PD's 486 um, 0.218 s); the 2-30 Hz run-up with 200 g cm stable, off the
+    auxiliary bearing, with the peak at node 15 within 20 % of the LTI hard design's (measured
+    290 against 299 um: "only a small difference between the hard LPV and LTI controllers")."""
+    pd = impulse.run_impulse(SSP / "rig_pd.ssp", 0.0, 0.4, 400.0, 0.015, progress=False)
+    hard = impulse.run_impulse(SSP / "rig_lpv8_hard.ssp", 0.0, 0.4, 400.0, 0.015, progress=False)
+    assert hard.status == "ok" and hard.verdict == "settled", hard.reason
+    assert hard.peak("amb_nde") < pd.peak("amb_nde")
+    assert hard.settling_time("amb_nde") < pd.settling_time("amb_nde")
+    peaks = {}
+    for name in ("rig_lpv8_hard", "rig_hinf_hard"):
+        run = runup.run_runup(SSP / f"{name}.ssp", start_hz=2.0, stop_hz=30.0, duration=14.0, progress=False)
+        assert run.status == "ok", (name, run.reason)
+        assert run.speed[-1] > 2 * math.pi * 29.9
+        assert not (run.contact_force > 0).any(), name
+        peaks[name] = run.radius("nde").max()
+    assert abs(peaks["rig_lpv8_hard"] / peaks["rig_hinf_hard"] - 1) <= 0.2, peaks

@@ -50,7 +50,7 @@ def run_libcosim(ssp, columns):
 
 # The connected outputs of each system: 16, and 20 where the controller also reads the rotor-end
 # sensor planes (coupling, nde; the eight-signal H-infinity designs, docs/CONTROL.md).
-@pytest.mark.parametrize("name, outputs", [("rig_pd", 16), ("rig_hinf_hard", 20), ("rig_hinf_soft", 20), ("rig_hinf_hard_static", 16), ("rig_lpv", 16)])
+@pytest.mark.parametrize("name, outputs", [("rig_pd", 16), ("rig_hinf_hard", 20), ("rig_hinf_soft", 20), ("rig_hinf_hard_static", 16), ("rig_lpv", 16), ("rig_lpv8_hard", 20)])
 def test_rotorfmu_simulate_agrees_with_libcosim(name, outputs, tmp_path):
     ssp = SSP / f"{name}.ssp"
     header, ours = run_rotorfmu(ssp, tmp_path / f"{name}.csv")

@@ -296,6 +296,8 @@ mod golden {
             ("configs/rig-hinf-soft-0.toml", "modelDescription/rig_hinf_soft_0.xml"),
             ("configs/rig-hinf-hard-static.toml", "modelDescription/rig_hinf_hard_static.xml"),
             ("configs/rig-hinf-soft-static.toml", "modelDescription/rig_hinf_soft_static.xml"),
+            ("configs/rig-lpv8-hard.toml", "modelDescription/rig_lpv8_hard.xml"),
+            ("configs/rig-lpv8-soft.toml", "modelDescription/rig_lpv8_soft.xml"),
             ("configs/rig-lpv-hard.toml", "modelDescription/rig_lpv.xml"),
             ("configs/disk-recovery-controller.toml", "modelDescription/disk_recovery.xml"),
             ("configs/rig-recovery-controller.toml", "modelDescription/rig_recovery.xml"),

@@ -91,6 +91,37 @@ fn committed_eight_signal_designs_hold_over_the_speed_range() {
     }
 }
 
+/// The eight-signal LPV designs (configs/rig-lpv8-{hard,soft}.toml, `design lpv --preset
+/// hard|soft`), read as the controller FMU reads them (`Controller::continuous_law_at`, the
+/// convex combination (3.41)): stable on the 40-mode model at every frozen speed of a 4 rad/s grid
+/// of [0, 628] rad/s, sampled at 8192 Hz stable at 0, 314 and 628 rad/s, and the hard one's peak
+/// of H at 151 rad/s within 10 % of the LTI hard design's (measured 3.40e-6 against 3.43e-6 m/N).
+#[test]
+fn committed_eight_signal_lpv_designs_hold_at_every_frozen_speed() {
+    let model = rig();
+    let spec8 = AmbPlantSpec::thesis_rig_hinf(0.002);
+    let lti_peak = check_loop(&model, &spec8, 40, 151.0, &law("configs/rig-hinf-hard.toml")).unwrap().peak_h;
+    for file in ["configs/rig-lpv8-hard.toml", "configs/rig-lpv8-soft.toml"] {
+        let lpv = config(file);
+        for i in 0..=157 {
+            let w = 4.0 * i as f64;
+            let k = state_space(Controller::continuous_law_at(&lpv, w).unwrap());
+            let a = rotorsim::control::amb_design::loop_abscissa(&model, &spec8, 40, w, &k).unwrap();
+            assert!(a < 0.0, "{file}: unstable at {w} rad/s (max Re {a})");
+        }
+        for w in [0.0, 314.0, 628.0] {
+            let sampled = state_space(Controller::sampled_law_at(&lpv, w).unwrap());
+            let radius = rotorsim::control::amb_design::sampled_spectral_radius_of(&model, &spec8, 40, w, &sampled, 8192.0).unwrap();
+            assert!(radius < 1.0, "{file} sampled at {w} rad/s: spectral radius {radius}");
+        }
+        if file.contains("hard") {
+            let k = state_space(Controller::continuous_law_at(&lpv, 151.0).unwrap());
+            let peak = check_loop(&model, &spec8, 40, 151.0, &k).unwrap().peak_h;
+            assert!((peak - lti_peak).abs() <= 0.1 * lti_peak, "{file}: peak of H {peak} against the LTI's {lti_peak}");
+        }
+    }
+}
+
 /// The command writes a controller the FMU accepts and a report whose gamma is below 1 and
 /// whose checks agree with an independent closed loop of the written file.
 #[test]
