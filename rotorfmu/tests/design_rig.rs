@@ -241,16 +241,30 @@ fn lpv_controller_is_stable_on_a_fine_speed_grid() {
 /// mode, -1.95 1/s, which bounds any quadratic rate.
 #[test]
 fn lpv_controller_has_a_common_lyapunov_matrix() {
+    // Found at 1.70 1/s (docs/CONTROL.md); checked at 1.5.
+    check_lyapunov_certificate("configs/rig-lpv-hard.toml", "docs/rig-lpv-certificate.json", &AmbPlantSpec::thesis_rig(0.002), 18, 1.5);
+}
+
+/// The same for the eight-signal hard LPV design (configs/rig-lpv8-hard.toml, its 10-mode design
+/// model): found at 0.251 1/s (`CONTROLLER=rig-lpv8-hard.toml cargo run --release -p
+/// rotorsim-lmi --example rig_lpv_certificate`), checked at 0.2.
+#[test]
+fn eight_signal_lpv_controller_has_a_common_lyapunov_matrix() {
+    check_lyapunov_certificate("configs/rig-lpv8-hard.toml", "docs/rig-lpv8-hard-certificate.json", &AmbPlantSpec::thesis_rig_hinf(0.002), 10, 0.2);
+}
+
+/// The committed P satisfies `A'P + PA + 2 rate P < 0` at both vertex closed loops and at the
+/// centre, on the loops balanced by powers of 2 (exactly the loops), and the identity does not.
+fn check_lyapunov_certificate(file: &str, certificate: &str, spec: &AmbPlantSpec, modes: usize, rate: f64) {
     use rotorsim::control::amb_design::plant_with_modes;
     use rotorsim::control::amb_plant::{balancing_scaling, closed_loop};
     let model = rig();
-    let lpv = config("configs/rig-lpv-hard.toml");
-    let spec = AmbPlantSpec::thesis_rig(0.002);
+    let lpv = config(file);
     let loops: Vec<faer::Mat<f64>> = [0.0, 628.0]
         .iter()
-        .map(|&w| closed_loop(&plant_with_modes(&model, &spec, 18, w).unwrap(), &state_space(Controller::continuous_law_at(&lpv, w).unwrap())).unwrap().a)
+        .map(|&w| closed_loop(&plant_with_modes(&model, spec, modes, w).unwrap(), &state_space(Controller::continuous_law_at(&lpv, w).unwrap())).unwrap().a)
         .collect();
-    let text = std::fs::read_to_string(root().join("docs/rig-lpv-certificate.json")).unwrap();
+    let text = std::fs::read_to_string(root().join(certificate)).unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
     let rows = json["P"].as_array().unwrap();
     let n = loops[0].nrows();
@@ -259,15 +273,14 @@ fn lpv_controller_has_a_common_lyapunov_matrix() {
     let centre = faer::Mat::<f64>::from_fn(n, n, |r, c| 0.5 * (loops[0][(r, c)] + loops[1][(r, c)]));
     let d = balancing_scaling(&centre);
     assert!(d.iter().all(|x| x.log2().fract() == 0.0), "the balancing is by powers of 2");
-    let rate = 1.5;
     for (k, l) in [(0.0, "0 rad/s"), (0.5, "314 rad/s"), (1.0, "628 rad/s")] {
         // A~ = D^-1 A D and P~ = D P D: exact (powers of 2); the mid point by one rounding.
         let a = faer::Mat::<f64>::from_fn(n, n, |r, c| ((1.0 - k) * loops[0][(r, c)] + k * loops[1][(r, c)]) * d[c] / d[r]);
         let pb = faer::Mat::<f64>::from_fn(n, n, |r, c| p[(r, c)] * d[r] * d[c]);
         let check = rotorsim_lmi::cqlf::lyapunov_check(&a, &pb, rate).unwrap();
-        assert!(check.certified(), "{l}: largest eigenvalue {} against the rounding bound {}", check.largest, check.rounding);
+        assert!(check.certified(), "{file}, {l}: largest eigenvalue {} against the rounding bound {}", check.largest, check.rounding);
         // The check has teeth: the identity, in these same coordinates, certifies nothing.
         let identity = faer::Mat::<f64>::from_fn(n, n, |r, c| if r == c { 1.0 } else { 0.0 });
-        assert!(!rotorsim_lmi::cqlf::lyapunov_check(&a, &identity, 0.0).unwrap().certified(), "{l}: P = I");
+        assert!(!rotorsim_lmi::cqlf::lyapunov_check(&a, &identity, 0.0).unwrap().certified(), "{file}, {l}: P = I");
     }
 }

@@ -3,7 +3,9 @@
 //! stable for any speed variation, however fast (thesis 3.49); without, only for frozen or
 //! slowly varying speed. The closed loops as `rotorfmu design lpv` builds the design model.
 //! `cargo run --release -p rotorsim-lmi --example rig_lpv_certificate -- [augmented]`
-//! (env: SOLVER=clarabel, COORDS=lyapunov, DECAY_STEPS=k bisection SDPs on the decay rate,
+//! (env: CONTROLLER=rig-lpv8-hard.toml for another file of configs/, whose design model follows
+//! its sensors: the eight-signal plants on 10 modes for four sensor planes, else the inner
+//! sensors on 18 modes; SOLVER=clarabel, COORDS=lyapunov, DECAY_STEPS=k bisection SDPs on the decay rate,
 //! LMI_VERBOSE=1, CERTIFICATE=FILE writes P as JSON). About 2.5 min (plain, order 84) and 5 min (augmented, order 88).
 //!
 //! Found on 2026-12-15 (barrier solver, balanced modal coordinates of the centre loop): a common
@@ -26,8 +28,12 @@ fn main() {
     let augmented = std::env::args().any(|a| a == "augmented");
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/");
     let model = RotorModel::assemble(&RotorConfig::from_toml(&std::fs::read_to_string(format!("{root}rig.toml")).unwrap()).unwrap()).unwrap();
-    let table: toml::Table = toml::from_str(&std::fs::read_to_string(format!("{root}rig-lpv-hard.toml")).unwrap()).unwrap();
+    let file = std::env::var("CONTROLLER").unwrap_or_else(|_| "rig-lpv-hard.toml".into());
+    let table: toml::Table = toml::from_str(&std::fs::read_to_string(format!("{root}{file}")).unwrap()).unwrap();
     let config: ControllerConfig = table["model"].clone().try_into().unwrap();
+    // The design model `design lpv --rotor` used: eight signals on 10 modes, or the first reading.
+    let eight = config.sensors.len() == 4;
+    let (modes, preset) = if eight { (10, "hard") } else { (18, "hard-static") };
     let controllers: Vec<StateSpace> = SPEEDS
         .iter()
         .map(|&w| {
@@ -35,17 +41,18 @@ fn main() {
             StateSpace::new(k.a, k.b, k.c, k.d).unwrap()
         })
         .collect();
-    let spec = AmbPlantSpec::thesis_rig(0.002);
+    let spec = if eight { AmbPlantSpec::thesis_rig_hinf(0.002) } else { AmbPlantSpec::thesis_rig(0.002) };
+    println!("{file}: {} sensor planes, design model {modes} modes", config.sensors.len());
     let loops: Vec<Mat<f64>> = if augmented {
-        let weights = HinfWeights::preset("hard-static").unwrap();
-        let mut plants: Vec<_> = SPEEDS.iter().map(|&w| augmented_plant(&plant_with_modes(&model, &spec, 18, w).unwrap(), &weights).unwrap()).collect();
+        let weights = HinfWeights::preset(preset).unwrap();
+        let mut plants: Vec<_> = SPEEDS.iter().map(|&w| augmented_plant(&plant_with_modes(&model, &spec, modes, w).unwrap(), &weights).unwrap()).collect();
         let scaling = balancing_scaling(&plants[0].sys.a);
         for p in &mut plants {
             p.sys = scale_states(&p.sys, &scaling);
         }
         plants.iter().zip(&controllers).map(|(p, k)| lft_lower(&p.sys, p.nu, p.ny, k).unwrap().a).collect()
     } else {
-        SPEEDS.iter().zip(&controllers).map(|(&w, k)| closed_loop(&plant_with_modes(&model, &spec, 18, w).unwrap(), k).unwrap().a).collect()
+        SPEEDS.iter().zip(&controllers).map(|(&w, k)| closed_loop(&plant_with_modes(&model, &spec, modes, w).unwrap(), k).unwrap().a).collect()
     };
     let n = loops[0].nrows();
     println!("{} closed loops, order {n} (controller order {})", if augmented { "augmented" } else { "plain" }, controllers[0].order());
@@ -115,7 +122,11 @@ fn main() {
             if let Ok(path) = std::env::var("CERTIFICATE") {
                 let rows: Vec<String> = (0..n).map(|r| format!("[{}]", (0..n).map(|c| format!("{:e}", p_orig[(r, c)])).collect::<Vec<_>>().join(", "))).collect();
                 let text = format!(
-                    "{{\n\"what\": \"common quadratic Lyapunov matrix P of the two vertex closed loops of configs/rig-lpv-hard.toml (plain loop: the 18-mode rig plant with 0.2 % modal damping at 0 and 628 rad/s, closed with the vertex controllers; states: plant, then controller), A_i'P + P A_i < 0; written by cargo run --release -p rotorsim-lmi --example rig_lpv_certificate\",\n\"loop\": \"{}\",\n\"decay_rate_found\": {:e},\n\"P\": [\n{}\n]\n}}\n",
+                    "{{\n\"what\": \"common quadratic Lyapunov matrix P of the two vertex closed loops of configs/{} (plain loop: the {}-mode rig plant{} with 0.2 % modal damping at 0 and 628 rad/s, closed with the vertex controllers; states: plant, then controller), A_i'P + P A_i < 0; written by CONTROLLER={} cargo run --release -p rotorsim-lmi --example rig_lpv_certificate\",\n\"loop\": \"{}\",\n\"decay_rate_found\": {:e},\n\"P\": [\n{}\n]\n}}\n",
+                    file,
+                    modes,
+                    if eight { " with all eight sensor signals" } else { "" },
+                    file,
                     if augmented { "augmented" } else { "plain" },
                     found.decay_rate,
                     rows.join(",\n")
