@@ -245,12 +245,14 @@ fn lpv_controller_has_a_common_lyapunov_matrix() {
     check_lyapunov_certificate("configs/rig-lpv-hard.toml", "docs/rig-lpv-certificate.json", &AmbPlantSpec::thesis_rig(0.002), 18, 1.5);
 }
 
-/// The same for the eight-signal hard LPV design (configs/rig-lpv8-hard.toml, its 10-mode design
+/// The same for the eight-signal LPV designs (configs/rig-lpv8-{hard,soft}.toml, their 10-mode design
 /// model): found at 0.251 1/s (`CONTROLLER=rig-lpv8-hard.toml cargo run --release -p
 /// rotorsim-lmi --example rig_lpv_certificate`), checked at 0.2.
 #[test]
 fn eight_signal_lpv_controller_has_a_common_lyapunov_matrix() {
     check_lyapunov_certificate("configs/rig-lpv8-hard.toml", "docs/rig-lpv8-hard-certificate.json", &AmbPlantSpec::thesis_rig_hinf(0.002), 10, 0.2);
+    // The soft one: found at 0.645 1/s, checked at 0.5.
+    check_lyapunov_certificate("configs/rig-lpv8-soft.toml", "docs/rig-lpv8-soft-certificate.json", &AmbPlantSpec::thesis_rig_hinf(0.002), 10, 0.5);
 }
 
 /// The committed P satisfies `A'P + PA + 2 rate P < 0` at both vertex closed loops and at the
