@@ -25,6 +25,13 @@ pub const USAGE: &str = "\
 
 /// The namespace of the step-size annotation libcosim reads (ssp_parser.cpp).
 const OSP_NAMESPACE: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
+/// The name of every component's `ssv:ParameterSet`. One name for all components, because Ecos
+/// collects the sets of all components by name and applies only the one its caller names
+/// (`init(parameter_set=...)`, `ecos simulate --parameterSet`): with one name, one option applies
+/// the system's start values to every component. libcosim applies each component's first set
+/// without options; fmpy applies none (docs/SYSTEMS.md). "initialValues" is the name Ecos's own
+/// SSP examples use.
+const START_VALUES_SET: &str = "initialValues";
 
 #[derive(Debug, Clone)]
 pub struct Experiment {
@@ -539,7 +546,7 @@ impl CheckedSystem {
                 let _ = writeln!(x, "        <ssd:ParameterBindings>");
                 let _ = writeln!(x, "          <ssd:ParameterBinding>");
                 let _ = writeln!(x, "            <ssd:ParameterValues>");
-                let _ = writeln!(x, r#"              <ssv:ParameterSet version="1.0" name="{}">"#, escape(&c.name));
+                let _ = writeln!(x, r#"              <ssv:ParameterSet version="1.0" name="{START_VALUES_SET}">"#);
                 let _ = writeln!(x, "                <ssv:Parameters>");
                 for (name, value) in &c.start {
                     let v = fmu.variable(name).expect("checked");

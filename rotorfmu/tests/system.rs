@@ -167,8 +167,8 @@ fn good_system_exports_every_component_and_connection() {
     assert!(ssd.contains(r#"<ssd:Connector name="s1.rz" kind="output"><ssc:Real unit="m"/></ssd:Connector>"#), "{ssd}");
     assert!(ssd.contains(r#"<ssd:Connector name="Fz" kind="output"><ssc:Real unit="N"/></ssd:Connector>"#), "{ssd}");
     assert!(ssd.contains(r#"<ssd:Connector name="i_g" kind="parameter"><ssc:Real unit="A"/></ssd:Connector>"#), "{ssd}");
-    // Start values inline, of b1 only.
-    assert!(ssd.contains(r#"<ssv:ParameterSet version="1.0" name="b1">"#), "{ssd}");
+    // Start values inline, of b1 only, in the set every component's start values are named by.
+    assert!(ssd.contains(r#"<ssv:ParameterSet version="1.0" name="initialValues">"#), "{ssd}");
     assert!(ssd.contains(r#"<ssv:Parameter name="i_g"><ssv:Real value="0.0" unit="A"/></ssv:Parameter>"#), "{ssd}");
     assert!(ssd.contains(r#"<ssv:Parameter name="i_z"><ssv:Real value="0.5" unit="A"/></ssv:Parameter>"#), "{ssd}");
     assert_eq!(ssd.matches("<ssv:ParameterSet ").count(), 1);
