@@ -97,6 +97,9 @@ pub struct Logger {
     instance_name: CString,
     logging_on: bool,
     enabled: [bool; LOG_CATEGORIES.len()],
+    /// The last error message, for a model that runs other models' instances in process (the
+    /// system FMU), which has no C logger to give them but must say why a part failed.
+    last_error: std::cell::RefCell<Option<String>>,
 }
 
 // The environment pointer is the master's; FMI lets an instance move between threads as long
@@ -113,6 +116,7 @@ impl Logger {
             instance_name: CString::new(instance_name.replace('\0', " ")).unwrap_or_default(),
             logging_on,
             enabled: [true; LOG_CATEGORIES.len()],
+            last_error: std::cell::RefCell::new(None),
         };
         logger.reset();
         logger
@@ -139,8 +143,16 @@ impl Logger {
         self.function.is_some() && self.enabled[CATEGORY_CALLS]
     }
 
+    /// The last error or fatal message logged, taken out.
+    pub fn take_last_error(&self) -> Option<String> {
+        self.last_error.borrow_mut().take()
+    }
+
     pub fn log(&self, status: Status, message: &str) {
         let category = Self::category_of(status);
+        if matches!(status, Status::Error | Status::Fatal) {
+            *self.last_error.borrow_mut() = Some(message.to_string());
+        }
         let Some(function) = self.function else { return };
         // Errors and fatal messages explain an fmi2Error / fmi2Fatal return: always reported.
         let always = matches!(status, Status::Error | Status::Fatal);

@@ -247,7 +247,8 @@ impl std::ops::IndexMut<BooleanVar> for Values {
 }
 
 impl Values {
-    pub(crate) fn get(&self, var: &Variable) -> Value {
+    /// The value of a variable of the table these values belong to.
+    pub fn get(&self, var: &Variable) -> Value {
         match var.kind {
             Kind::Real => Value::Real(self.reals[var.slot]),
             Kind::Integer => Value::Integer(self.integers[var.slot]),
@@ -255,12 +256,55 @@ impl Values {
         }
     }
 
-    pub(crate) fn set(&mut self, var: &Variable, value: Value) {
+    /// Sets a variable of the table these values belong to (unchecked: see [`Variable::check`]).
+    pub fn set(&mut self, var: &Variable, value: Value) {
         match value {
             Value::Real(x) => self.reals[var.slot] = x,
             Value::Integer(i) => self.integers[var.slot] = i,
             Value::Boolean(b) => self.booleans[var.slot] = b,
         }
+    }
+}
+
+impl Values {
+    /// Number of doubles [`Values::write_f64`] writes: every value, Integers and Booleans exactly.
+    pub fn f64_len(&self) -> usize {
+        self.reals.len() + self.integers.len() + self.booleans.len()
+    }
+
+    /// All values as doubles (Reals, then Integers, then Booleans as 0/1), for a model that keeps
+    /// other models' values in its own state (the system FMU).
+    pub fn write_f64(&self, out: &mut [f64]) {
+        let (reals, rest) = out.split_at_mut(self.reals.len());
+        let (integers, booleans) = rest.split_at_mut(self.integers.len());
+        reals.copy_from_slice(&self.reals);
+        for (o, &i) in integers.iter_mut().zip(&self.integers) {
+            *o = i as f64;
+        }
+        for (o, &b) in booleans.iter_mut().zip(&self.booleans) {
+            *o = b as u8 as f64;
+        }
+    }
+
+    /// Reads what [`Values::write_f64`] wrote into values of the same shape; refuses doubles that
+    /// are no Integer or Boolean where one is expected.
+    pub fn read_f64(&mut self, data: &[f64]) -> Result<(), String> {
+        if data.len() != self.f64_len() {
+            return Err(format!("{} values where {} were expected", data.len(), self.f64_len()));
+        }
+        let (reals, rest) = data.split_at(self.reals.len());
+        let (integers, booleans) = rest.split_at(self.integers.len());
+        if integers.iter().any(|&x| x.fract() != 0.0 || x < i32::MIN as f64 || x > i32::MAX as f64) || booleans.iter().any(|&x| x != 0.0 && x != 1.0) {
+            return Err("an Integer or Boolean value is not a whole number of its range".into());
+        }
+        self.reals.copy_from_slice(reals);
+        for (i, &x) in self.integers.iter_mut().zip(integers) {
+            *i = x as i32;
+        }
+        for (b, &x) in self.booleans.iter_mut().zip(booleans) {
+            *b = x == 1.0;
+        }
+        Ok(())
     }
 }
 
@@ -291,6 +335,31 @@ impl Decl {
                 slot: 0,
             },
         }
+    }
+
+    /// A declaration like `var` (causality, variability, initial, type, start, unit, range)
+    /// under another name, without dependencies: how a composite model (the system FMU)
+    /// re-declares the variables of its parts.
+    pub fn like(var: &Variable, name: &str) -> Self {
+        let mut copy = var.clone();
+        copy.name = name.to_string();
+        copy.step_dependencies.clear();
+        copy.initial_dependencies.clear();
+        copy.slot = 0;
+        Decl { var: copy }
+    }
+
+    /// Replaces the start value, keeping the type.
+    pub fn with_start(mut self, value: Value) -> Self {
+        self.var.start = Some(value);
+        self
+    }
+
+    /// Direct dependencies during stepping and in Initialization Mode (ModelStructure).
+    pub fn dependencies(mut self, step: Vec<String>, initial: Vec<String>) -> Self {
+        self.var.step_dependencies = step;
+        self.var.initial_dependencies = initial;
+        self
     }
 
     /// A fixed parameter with a start value (initial = exact).

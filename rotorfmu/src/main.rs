@@ -135,7 +135,7 @@ struct Args {
 const VALUE_OPTIONS: &[&str] = &[
     "--speeds", "--csv", "--modes", "--plot", "--speed", "--from", "--to", "--freqs", "--rotor", "--preset", "--sensors", "--disturbances", "--order", "--sample-rate",
     "--check-modes", "--pd", "--inner-pd", "--report", "--wy-corner", "--wy-ratio", "--wa-corner", "--wa-ratio", "--effort", "--damping",
-    "--check-damping", "--k-mb", "--d-mb", "--tau", "--pairs", "--k-i", "--k-s",
+    "--check-damping", "--fmu", "--k-mb", "--d-mb", "--tau", "--pairs", "--k-i", "--k-s",
     // contact-modes
     "--omega", "--station", "--disk", "--eps", "--force", "--clearance", "--mu", "--beta", "--omega-c", "--omega-c-range", "--points",
 ];
@@ -206,6 +206,25 @@ fn write_fmu(out: &Path, xml: &str, html: &str, description: &str, binary: &Path
         zip.write_all(bytes).map_err(|e| format!("{}: {e}", out.display()))?;
     }
     zip.finish().map_err(|e| format!("{}: {e}", out.display()))?;
+    Ok(())
+}
+
+/// Writes the FMU of a description text (`origin` names its file in messages): the binary's
+/// modelDescription and documentation for it, the binary (default: libfmu_<kind>.so next to
+/// this executable) and the text as resources/description.toml.
+pub fn export_description(text: &str, origin: &Path, out: &Path, binary: Option<&Path>) -> Result<(), String> {
+    let at = origin.display();
+    let file = DescriptionFile::parse(text).map_err(|e| format!("{at}: {e}"))?;
+    let binary_path = match binary {
+        Some(p) => p.to_path_buf(),
+        None => default_binary(&file.fmu).map_err(|e| format!("{at}: fmu = \"{}\": {e}", file.fmu))?,
+    };
+    let binary = Binary::load(binary_path.clone())?;
+    let xml = binary.describe(text, DESCRIBE_MODEL_DESCRIPTION).map_err(|e| format!("{at}: {e}"))?;
+    let html = binary.describe(text, DESCRIBE_DOCUMENTATION).map_err(|e| format!("{at}: {e}"))?;
+    let identifier = model_identifier_of(&xml).ok_or("the binary produced a modelDescription without modelIdentifier")?;
+    write_fmu(out, &xml, &html, text, &binary_path, identifier)?;
+    eprintln!("wrote {} ({} from {at})", out.display(), identifier);
     Ok(())
 }
 
@@ -322,7 +341,7 @@ fn run() -> Result<(), String> {
         "design hinf" if args.options.contains_key("--rotor") => return design_hinf_rig(&args),
         "design hinf" => return design::hinf(&args.file, args.output.as_deref()),
         "design pd" => return design::pd(&args.options, args.output.as_deref()),
-        "system" => return system::export(&args.file, args.output.as_deref()),
+        "system" => return system::export(&args.file, args.output.as_deref(), args.options.get("--fmu").map(Path::new), args.binary.as_deref()),
         "describe" | "export" => {}
         other => return Err(format!("unknown command '{other}'\n{USAGE}")),
     }
@@ -341,12 +360,9 @@ fn run() -> Result<(), String> {
             Ok(())
         }
         "export" => {
-            let html = binary.describe(&text, DESCRIBE_DOCUMENTATION).map_err(|e| format!("{}: {e}", path.display()))?;
             let identifier = model_identifier_of(&xml).ok_or("the binary produced a modelDescription without modelIdentifier")?;
             let out = args.output.clone().unwrap_or_else(|| PathBuf::from(format!("{identifier}.fmu")));
-            write_fmu(&out, &xml, &html, &text, &binary_path, identifier)?;
-            eprintln!("wrote {} ({} from {})", out.display(), identifier, path.display());
-            Ok(())
+            export_description(&text, path, &out, Some(&binary_path))
         }
         other => Err(format!("unknown command '{other}'\n{USAGE}")),
     }

@@ -15,12 +15,15 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use crate::verify::model::{self, ModelDescription, VarType, Variable};
+use fmi2_export::descfile::RESOURCE_FILE;
 
 pub const USAGE: &str = "\
-  rotorfmu system <system.toml> [-o <out.ssp>]
+  rotorfmu system <system.toml> [-o <out.ssp>] [--fmu <out.fmu> [--binary <libfmu_system.so>]]
       Checks a system description (FMUs, connections, start values, default experiment;
       docs/SYSTEMS.md) against the FMUs' modelDescription.xml and writes an SSP 1.0 archive:
-      SystemStructure.ssd and each FMU once under resources/.
+      SystemStructure.ssd and each FMU once under resources/. With --fmu, writes the whole
+      system as one FMU instead (or as well, with -o): the parts stepped in process at the
+      system's step, its parameters, unconnected inputs and outputs prefixed by part.
 ";
 
 /// The namespace of the step-size annotation libcosim reads (ssp_parser.cpp).
@@ -654,8 +657,46 @@ impl CheckedSystem {
     }
 }
 
-/// `rotorfmu system FILE [-o OUT]`.
-pub fn export(file: &Path, output: Option<&Path>) -> Result<(), String> {
+/// The description file of the system FMU (`fmu = "system"`, fmu-system's `SystemConfig` as its
+/// `[model]`): each part's own description (its FMU's `resources/description.toml`), the
+/// system's start values, connections, step and stop.
+pub fn system_fmu_description(checked: &CheckedSystem) -> Result<String, String> {
+    let d = &checked.description;
+    let mut components = Vec::new();
+    for c in &d.components {
+        let file = std::fs::File::open(&c.fmu).map_err(|e| format!("{}: {e}", c.fmu.display()))?;
+        let mut archive = zip::ZipArchive::new(file).map_err(|e| format!("{}: {e}", c.fmu.display()))?;
+        let mut text = String::new();
+        archive
+            .by_name(&format!("resources/{RESOURCE_FILE}"))
+            .map_err(|_| format!("{}: component '{}': the FMU has no resources/{RESOURCE_FILE}, so the system FMU cannot run it", c.fmu.display(), c.name))?
+            .read_to_string(&mut text)
+            .map_err(|e| format!("{}: {e}", c.fmu.display()))?;
+        let mut component = toml::Table::new();
+        component.insert("name".into(), c.name.clone().into());
+        component.insert("description".into(), text.into());
+        let start: toml::Table = c.start.iter().cloned().collect();
+        if !start.is_empty() {
+            component.insert("start".into(), start.into());
+        }
+        components.push(toml::Value::Table(component));
+    }
+    let mut model = toml::Table::new();
+    model.insert("step".into(), d.experiment.step.into());
+    model.insert("stop".into(), d.experiment.stop.into());
+    model.insert("connections".into(), d.connections.iter().map(|c| toml::Value::from(format!("{} -> {}", c.from, c.to))).collect::<Vec<_>>().into());
+    model.insert("components".into(), components.into());
+    let mut file = toml::Table::new();
+    file.insert("fmu".into(), "system".into());
+    file.insert("model_name".into(), d.name.clone().into());
+    let description = d.description.clone().unwrap_or_else(|| format!("The system {} as one FMU", d.name));
+    file.insert("description".into(), format!("{description} (one FMU: the parts stepped in process, rotorfmu system --fmu)").into());
+    file.insert("model".into(), model.into());
+    toml::to_string(&file).map_err(|e| format!("the system FMU's description: {e}"))
+}
+
+/// `rotorfmu system FILE [-o OUT.ssp] [--fmu OUT.fmu]`.
+pub fn export(file: &Path, output: Option<&Path>, fmu: Option<&Path>, binary: Option<&Path>) -> Result<(), String> {
     let at = file.display();
     let text = std::fs::read_to_string(file).map_err(|e| format!("{at}: {e}"))?;
     let base = file.parent().unwrap_or(Path::new(""));
@@ -665,9 +706,16 @@ pub fn export(file: &Path, output: Option<&Path>) -> Result<(), String> {
     for w in &checked.warnings {
         eprintln!("rotorfmu: warning: {w}");
     }
+    let d = &checked.description;
+    if let Some(fmu) = fmu {
+        let text = system_fmu_description(&checked).map_err(|e| format!("{at}: {e}"))?;
+        crate::export_description(&text, file, fmu, binary)?;
+        if output.is_none() {
+            return Ok(());
+        }
+    }
     let out = output.map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from(format!("{stem}.ssp")));
     checked.write(&out)?;
-    let d = &checked.description;
     eprintln!("wrote {} ({}: {} components, {} connections, from {at})", out.display(), d.name, d.components.len(), d.connections.len());
     Ok(())
 }
