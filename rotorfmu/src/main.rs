@@ -16,6 +16,7 @@ mod contact_modes;
 mod design;
 mod design_lpv;
 mod figures;
+mod platforms;
 mod plot;
 mod rotor_commands;
 mod simulate;
@@ -24,9 +25,12 @@ mod verify;
 
 const USAGE: &str = "\
 usage:
-  rotorfmu export <description.toml> [-o <out.fmu>] [--binary <libfmu_<kind>.so>]
+  rotorfmu export <description.toml> [-o <out.fmu>] [--binary <libfmu_<kind>.so>] [--binary PLATFORM=FILE ...]
       Writes an FMU for the description file. The binary defaults to libfmu_<kind>.so next to
-      this executable (cargo build --release puts both in target/release).
+      this executable (cargo build --release puts both in target/release). PLATFORM=FILE
+      (win64, darwin64, aarch64-linux) packs a binary built elsewhere as well, after checking
+      it statically: format and architecture, the 34 fmi2 exports, and for win64 that it
+      imports system DLLs only (docs/FMI.md, section Other platforms).
   rotorfmu describe <description.toml> [--binary <lib.so>]
       Prints the modelDescription.xml the FMU would carry.
   rotorfmu amb-reference <inputs.csv>
@@ -127,6 +131,8 @@ struct Args {
     file: PathBuf,
     output: Option<PathBuf>,
     binary: Option<PathBuf>,
+    /// `--binary PLATFORM=FILE`: binaries of other platforms, packed as they are.
+    platform_binaries: Vec<(platforms::Platform, PathBuf)>,
     /// Command-specific `--name value` options and `--flag`s.
     options: std::collections::HashMap<String, String>,
 }
@@ -158,11 +164,29 @@ fn parse_args() -> Result<Args, String> {
     let mut file = None;
     let mut output = None;
     let mut binary = None;
+    let mut platform_binaries = Vec::new();
     let mut options = std::collections::HashMap::new();
     while let Some(arg) = args.next() {
         match arg.as_str() {
             "-o" | "--output" => output = Some(PathBuf::from(args.next().ok_or("-o needs a file name")?)),
-            "--binary" => binary = Some(PathBuf::from(args.next().ok_or("--binary needs a file name")?)),
+            "--binary" => {
+                let value = args.next().ok_or("--binary needs a file name (or PLATFORM=FILE)")?;
+                // PLATFORM=FILE packs a binary built elsewhere; a plain FILE is this machine's.
+                match value.split_once('=').map(|(p, f)| (platforms::Platform::parse(p), p, f)) {
+                    Some((Some(platforms::Platform::Linux64), _, f)) => binary = Some(PathBuf::from(f)),
+                    Some((Some(platform), _, f)) => {
+                        if platform_binaries.iter().any(|(p, _)| *p == platform) {
+                            return Err(format!("--binary {value}: a second binary for {}", platform.folder()));
+                        }
+                        platform_binaries.push((platform, PathBuf::from(f)));
+                    }
+                    Some((None, p, _)) if !p.contains('/') => {
+                        let known: Vec<&str> = platforms::PLATFORMS.iter().map(|p| p.folder()).collect();
+                        return Err(format!("--binary {value}: unknown platform '{p}' (known: {})", known.join(", ")));
+                    }
+                    _ => binary = Some(PathBuf::from(value)),
+                }
+            }
             s if VALUE_OPTIONS.contains(&s) => {
                 let value = args.next().ok_or_else(|| format!("{s} needs a value"))?;
                 options.insert(s.to_string(), value);
@@ -184,10 +208,18 @@ fn parse_args() -> Result<Args, String> {
         (None, _) if command == "design pd" => PathBuf::new(),
         _ => return Err(format!("missing the file argument\n{USAGE}")),
     };
-    Ok(Args { command, file, output, binary, options })
+    Ok(Args { command, file, output, binary, platform_binaries, options })
 }
 
-fn write_fmu(out: &Path, xml: &str, html: &str, description: &str, binary: &Path, model_identifier: &str) -> Result<(), String> {
+fn write_fmu(
+    out: &Path,
+    xml: &str,
+    html: &str,
+    description: &str,
+    binary: &Path,
+    model_identifier: &str,
+    others: &[(platforms::Platform, Vec<u8>)],
+) -> Result<(), String> {
     let so = std::fs::read(binary).map_err(|e| format!("{}: {e}", binary.display()))?;
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -195,12 +227,15 @@ fn write_fmu(out: &Path, xml: &str, html: &str, description: &str, binary: &Path
     let file = std::fs::File::create(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let deflated = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    let entries: [(String, &[u8], u32); 4] = [
+    let mut entries: Vec<(String, &[u8], u32)> = vec![
         ("modelDescription.xml".into(), xml.as_bytes(), 0o644),
         (format!("binaries/linux64/{model_identifier}.so"), &so, 0o755),
         (format!("resources/{RESOURCE_FILE}"), description.as_bytes(), 0o644),
         ("documentation/index.html".into(), html.as_bytes(), 0o644),
     ];
+    for (platform, bytes) in others {
+        entries.push((platform.file_name(model_identifier), bytes, 0o755));
+    }
     for (name, bytes, mode) in entries {
         zip.start_file(name.as_str(), deflated.unix_permissions(mode)).map_err(|e| format!("{}: {e}", out.display()))?;
         zip.write_all(bytes).map_err(|e| format!("{}: {e}", out.display()))?;
@@ -212,7 +247,7 @@ fn write_fmu(out: &Path, xml: &str, html: &str, description: &str, binary: &Path
 /// Writes the FMU of a description text (`origin` names its file in messages): the binary's
 /// modelDescription and documentation for it, the binary (default: libfmu_<kind>.so next to
 /// this executable) and the text as resources/description.toml.
-pub fn export_description(text: &str, origin: &Path, out: &Path, binary: Option<&Path>) -> Result<(), String> {
+pub fn export_description(text: &str, origin: &Path, out: &Path, binary: Option<&Path>, others: &[(platforms::Platform, PathBuf)]) -> Result<(), String> {
     let at = origin.display();
     let file = DescriptionFile::parse(text).map_err(|e| format!("{at}: {e}"))?;
     let binary_path = match binary {
@@ -223,8 +258,17 @@ pub fn export_description(text: &str, origin: &Path, out: &Path, binary: Option<
     let xml = binary.describe(text, DESCRIBE_MODEL_DESCRIPTION).map_err(|e| format!("{at}: {e}"))?;
     let html = binary.describe(text, DESCRIBE_DOCUMENTATION).map_err(|e| format!("{at}: {e}"))?;
     let identifier = model_identifier_of(&xml).ok_or("the binary produced a modelDescription without modelIdentifier")?;
-    write_fmu(out, &xml, &html, text, &binary_path, identifier)?;
-    eprintln!("wrote {} ({} from {at})", out.display(), identifier);
+    // Binaries built elsewhere: checked statically, since they cannot be loaded here.
+    let mut packed = Vec::new();
+    for (platform, path) in others {
+        let label = format!("--binary {}={}", platform.folder(), path.display());
+        let bytes = std::fs::read(path).map_err(|e| format!("{label}: cannot read it: {e}"))?;
+        platforms::check_binary(*platform, &bytes, &[]).map_err(|e| format!("{label}: {e}"))?;
+        packed.push((*platform, bytes));
+    }
+    write_fmu(out, &xml, &html, text, &binary_path, identifier, &packed)?;
+    let platforms: Vec<&str> = std::iter::once("linux64").chain(packed.iter().map(|(p, _)| p.folder())).collect();
+    eprintln!("wrote {} ({} from {at}; binaries: {})", out.display(), identifier, platforms.join(", "));
     Ok(())
 }
 
@@ -341,7 +385,7 @@ fn run() -> Result<(), String> {
         "design hinf" if args.options.contains_key("--rotor") => return design_hinf_rig(&args),
         "design hinf" => return design::hinf(&args.file, args.output.as_deref()),
         "design pd" => return design::pd(&args.options, args.output.as_deref()),
-        "system" => return system::export(&args.file, args.output.as_deref(), args.options.get("--fmu").map(Path::new), args.binary.as_deref()),
+        "system" => return system::export(&args.file, args.output.as_deref(), args.options.get("--fmu").map(Path::new), args.binary.as_deref(), &args.platform_binaries),
         "describe" | "export" => {}
         other => return Err(format!("unknown command '{other}'\n{USAGE}")),
     }
@@ -362,7 +406,7 @@ fn run() -> Result<(), String> {
         "export" => {
             let identifier = model_identifier_of(&xml).ok_or("the binary produced a modelDescription without modelIdentifier")?;
             let out = args.output.clone().unwrap_or_else(|| PathBuf::from(format!("{identifier}.fmu")));
-            export_description(&text, path, &out, Some(&binary_path))
+            export_description(&text, path, &out, Some(&binary_path), &args.platform_binaries)
         }
         other => Err(format!("unknown command '{other}'\n{USAGE}")),
     }

@@ -696,7 +696,7 @@ pub fn system_fmu_description(checked: &CheckedSystem) -> Result<String, String>
 }
 
 /// `rotorfmu system FILE [-o OUT.ssp] [--fmu OUT.fmu]`.
-pub fn export(file: &Path, output: Option<&Path>, fmu: Option<&Path>, binary: Option<&Path>) -> Result<(), String> {
+pub fn export(file: &Path, output: Option<&Path>, fmu: Option<&Path>, binary: Option<&Path>, others: &[(crate::platforms::Platform, PathBuf)]) -> Result<(), String> {
     let at = file.display();
     let text = std::fs::read_to_string(file).map_err(|e| format!("{at}: {e}"))?;
     let base = file.parent().unwrap_or(Path::new(""));
@@ -709,7 +709,7 @@ pub fn export(file: &Path, output: Option<&Path>, fmu: Option<&Path>, binary: Op
     let d = &checked.description;
     if let Some(fmu) = fmu {
         let text = system_fmu_description(&checked).map_err(|e| format!("{at}: {e}"))?;
-        crate::export_description(&text, file, fmu, binary)?;
+        crate::export_description(&text, file, fmu, binary, others)?;
         if output.is_none() {
             return Ok(());
         }

@@ -3,7 +3,7 @@
 //! child process; an optional comparison with cross-check reference results. Every problem is a
 //! finding naming its rule and where it was broken (docs/VERIFY.md lists the rules).
 
-mod elf;
+pub mod elf;
 mod ffi;
 /// Also read by `rotorfmu system` for the ports of each FMU.
 pub(crate) mod model;
@@ -60,6 +60,7 @@ pub const RULES: &[(&str, &str)] = &[
     ("binary.elf", "the linux64 binary is an x86-64 ELF shared library"),
     ("binary.symbols", "the binary exports all 34 fmi2 functions of the Co-Simulation API (FMI 2.0, 2.1, 4.2)"),
     ("binary.glibc", "the newest GLIBC symbol version the binary needs (a finding above --max-glibc)"),
+    ("binary.platforms", "each binary of another platform (win64, darwin64, aarch64-linux) is a shared library of its format and architecture exporting the 34 fmi2 functions; a win64 DLL imports only system DLLs and DLLs the FMU carries (FMI 2.0, 2.3)"),
     ("run.platform", "fmi2GetTypesPlatform is \"default\" and fmi2GetVersion \"2.0\" (FMI 2.0, 2.1.4)"),
     ("run.sequence", "instantiate with the declared GUID and resource URI, setup, initialise, step to the stop time, get all outputs each step, terminate, free (FMI 2.0, 4.2.4)"),
     ("run.start-values", "every variable with initial=\"exact\" and every input reads back its declared start in Initialization Mode (Real bit for bit); parameters, constants and inputs also after initialisation (FMI 2.0, 2.2.7, 4.2.4)"),
@@ -323,6 +324,28 @@ fn static_and_dynamic(o: &Options, dir: &Path, out: &mut Outcome) -> Result<(), 
                 }
             }
         }
+    }
+    // Binaries of other platforms, statically: they cannot be loaded here.
+    let mut others = 0;
+    for platform in crate::platforms::PLATFORMS.into_iter().filter(|p| *p != crate::platforms::Platform::Linux64) {
+        let name = platform.file_name(&id);
+        let folder = format!("binaries/{}/", platform.folder());
+        let in_folder: Vec<String> = names.iter().filter_map(|n| n.strip_prefix(folder.as_str())).filter(|n| !n.is_empty()).map(str::to_string).collect();
+        if in_folder.is_empty() {
+            continue;
+        }
+        others += 1;
+        if !names.iter().any(|n| *n == name) {
+            out.findings.push(Finding::new("binary.platforms", folder.clone(), format!("holds {in_folder:?} but not the model's binary {name}")));
+            continue;
+        }
+        let bytes = std::fs::read(dir.join(&name)).map_err(|e| e.to_string())?;
+        if let Err(e) = crate::platforms::check_binary(platform, &bytes, &in_folder) {
+            out.findings.push(Finding::new("binary.platforms", name.clone(), e));
+        }
+    }
+    if others == 0 {
+        out.skipped.push(("binary.platforms".into(), "no binary of another platform".into()));
     }
     // Dynamic checks.
     let de = md.default_experiment.clone().unwrap_or_default();
