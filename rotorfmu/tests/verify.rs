@@ -158,6 +158,25 @@ fn start_values_are_read_back_and_a_wrong_one_is_named_with_both_values() {
 }
 
 #[test]
+fn the_state_probes_drive_the_inputs_and_constant_outputs_are_inconclusive() {
+    let dir = scratch("vacuous");
+    // The input u (start 0, min -1, max 1) is driven, so the integrator moves and a
+    // fmi2SetFMUstate that restores nothing is caught (with u held at 0 both runs stay at 0).
+    let fmu = drive_fmu(&dir, &["-DIGNORE_SET_STATE"]);
+    let (o, text) = verify(&[&fmu]);
+    assert_fails_with(&o, &text, "state.get-set", &["output 'x'", "after restoring the state of t = "]);
+    assert_fails_with(&o, &text, "state.serialize", &["output 'x'", "after restoring the state of t = "]);
+    // Outputs that never change whatever the input: the round trips prove nothing.
+    let fmu = drive_fmu(&dir, &["-DCONSTANT_OUTPUT"]);
+    let (o, text) = verify(&[&fmu]);
+    for rule in ["state.get-set", "state.serialize"] {
+        assert_fails_with(&o, &text, rule, &["outputs from t = 0.5", "over 50 steps", "inconclusive: none of the 1 outputs changed over the compared steps, with 1 inputs driven"]);
+    }
+    assert!(text.contains("PASS run.sequence\n"), "{text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn a_project_fmu_passes_and_the_reports_say_so() {
     let dir = scratch("good");
     let fmu = amb_fmu(&dir);

@@ -38,6 +38,10 @@ pub struct Variable {
     pub initial: Option<String>,
     pub var_type: Option<VarType>,
     pub start: Option<String>,
+    /// `min`, `max`, `nominal` of the type element, as written.
+    pub min: Option<String>,
+    pub max: Option<String>,
+    pub nominal: Option<String>,
     pub unit: Option<String>,
     pub display_unit: Option<String>,
     pub declared_type: Option<String>,
@@ -276,6 +280,9 @@ pub fn parse(text: &str) -> (ModelDescription, Vec<Finding>) {
                         _ => VarType::Enumeration,
                     });
                     v.start = get(&attrs, "start");
+                    v.min = get(&attrs, "min");
+                    v.max = get(&attrs, "max");
+                    v.nominal = get(&attrs, "nominal");
                     v.unit = get(&attrs, "unit");
                     v.display_unit = get(&attrs, "displayUnit");
                     v.declared_type = get(&attrs, "declaredType");

@@ -708,6 +708,95 @@ fn inst_setter<'a>(inst: &'a Instance<'a>) -> impl Fn(VarType, &[u32], &[f64]) -
     }
 }
 
+/// The deterministic input signal of the state probes: before step k every input is set from
+/// k alone, so both continuations see the same inputs. Real: within [min, max] when both are
+/// declared (centre plus 45 % of the width times a sine of period 37 steps, phase per input),
+/// else around the start (0 if none) with 10 % of |start| (1e-3 nominal if start is 0) as
+/// amplitude, clamped to a one-sided bound. Integer/Enumeration with both min and max
+/// declared: the start and its neighbour inside the bounds, alternating every 10 steps
+/// (otherwise held at start). Boolean: the start and its negation, alternating every 10 steps.
+/// String inputs and parameters are left as declared.
+struct InputSignal {
+    /// (value reference, type, what to set at step k)
+    inputs: Vec<(u32, VarType, Shape)>,
+}
+
+enum Shape {
+    Sine { centre: f64, amplitude: f64, phase: f64, lo: f64, hi: f64 },
+    Alternate { a: f64, b: f64 },
+}
+
+impl InputSignal {
+    fn of(md: &ModelDescription) -> InputSignal {
+        let num = |s: &Option<String>| s.as_deref().and_then(|x| x.trim().parse::<f64>().ok()).filter(|x| x.is_finite());
+        let mut inputs = Vec::new();
+        for v in md.variables.iter().filter(|v| v.causality == "input") {
+            let (Some(vr), Some(t)) = (v.value_reference, v.var_type) else { continue };
+            let (min, max, start) = (num(&v.min), num(&v.max), num(&v.start));
+            let shape = match t {
+                VarType::Real => {
+                    let phase = 1.3 * inputs.len() as f64;
+                    let (lo, hi) = (min.unwrap_or(f64::NEG_INFINITY), max.unwrap_or(f64::INFINITY));
+                    match (min, max) {
+                        (Some(a), Some(b)) if b > a => Shape::Sine { centre: 0.5 * (a + b), amplitude: 0.45 * (b - a), phase, lo, hi },
+                        _ => {
+                            let s = start.unwrap_or(0.0);
+                            let amplitude = if s != 0.0 { 0.1 * s.abs() } else { 1e-3 * num(&v.nominal).map(f64::abs).filter(|&n| n > 0.0).unwrap_or(1.0) };
+                            Shape::Sine { centre: s, amplitude, phase, lo, hi }
+                        }
+                    }
+                }
+                VarType::Integer | VarType::Enumeration => {
+                    let (Some(a), Some(b), s) = (min, max, start) else { continue };
+                    let s = s.unwrap_or(a).clamp(a, b);
+                    let other = if s + 1.0 <= b { s + 1.0 } else { s - 1.0 };
+                    if other < a {
+                        continue;
+                    }
+                    Shape::Alternate { a: s, b: other }
+                }
+                VarType::Boolean => {
+                    let s = match v.start.as_deref().map(str::trim) {
+                        Some("true" | "1") => 1.0,
+                        _ => 0.0,
+                    };
+                    Shape::Alternate { a: s, b: 1.0 - s }
+                }
+                VarType::String => continue,
+            };
+            inputs.push((vr, if t == VarType::Enumeration { VarType::Integer } else { t }, shape));
+        }
+        InputSignal { inputs }
+    }
+
+    fn value(shape: &Shape, k: usize) -> f64 {
+        match *shape {
+            Shape::Sine { centre, amplitude, phase, lo, hi } => (centre + amplitude * (std::f64::consts::TAU * k as f64 / 37.0 + phase).sin()).clamp(lo, hi),
+            Shape::Alternate { a, b } => {
+                if (k / 10) % 2 == 0 {
+                    a
+                } else {
+                    b
+                }
+            }
+        }
+    }
+
+    fn apply(&self, inst: &Instance, k: usize) -> Result<(), String> {
+        let set = inst_setter(inst);
+        for t in [VarType::Real, VarType::Integer, VarType::Boolean] {
+            let chosen: Vec<&(u32, VarType, Shape)> = self.inputs.iter().filter(|(_, u, _)| *u == t).collect();
+            if chosen.is_empty() {
+                continue;
+            }
+            let vrs: Vec<u32> = chosen.iter().map(|(vr, _, _)| *vr).collect();
+            let values: Vec<f64> = chosen.iter().map(|(_, _, s)| Self::value(s, k)).collect();
+            set(t, &vrs, &values)?;
+        }
+        Ok(())
+    }
+}
+
 /// Get (or serialize) the state halfway, step on, restore, step again: the two continuations
 /// must be identical bit for bit (FMI 2.0, 2.1.8: the state is the complete FMU state).
 fn state_round_trip(ctx: &Ctx, serialize: bool, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(), Finding> {
@@ -723,12 +812,16 @@ fn state_round_trip(ctx: &Ctx, serialize: bool, findings: &mut Vec<Finding>, inf
     let total = steps_of(p).min(200);
     let half = (total / 2).max(1);
     let inst = ctx.stepping()?;
+    let signal = InputSignal::of(&ctx.md);
+    let drive = |k: usize| signal.apply(&inst, k).map_err(|m| ctx.finding("inputs", m));
     let mut time = p.start;
-    for _ in 0..half {
+    for k in 0..half {
+        drive(k)?;
         inst.step(time, p.step)?;
         time += p.step;
     }
     let saved_time = time;
+    let at_saved = inst.outputs()?;
     let mut state: State = std::ptr::null_mut();
     mark("fmi2GetFMUstate");
     inst.check("fmi2GetFMUstate", unsafe { get_state(inst.c, &mut state) })?;
@@ -750,7 +843,8 @@ fn state_round_trip(ctx: &Ctx, serialize: bool, findings: &mut Vec<Finding>, inf
     let run_on = |from: f64| -> Result<Vec<Vec<f64>>, Finding> {
         let mut rows = Vec::new();
         let mut t = from;
-        for _ in half..total.max(half + 1) {
+        for k in half..total.max(half + 1) {
+            drive(k)?;
             inst.step(t, p.step)?;
             t += p.step;
             rows.push(inst.outputs()?);
@@ -780,6 +874,16 @@ fn state_round_trip(ctx: &Ctx, serialize: bool, findings: &mut Vec<Finding>, inf
             }
         }
     }
+    // A round trip over outputs that never change compares nothing (e.g. a broken
+    // fmi2SetFMUstate on an FMU resting at zero): inconclusive, a finding.
+    if first.iter().all(|row| row.iter().zip(&at_saved).all(|(x, y)| x.to_bits() == y.to_bits())) {
+        let what = if ctx.outputs.is_empty() { "the FMU has no outputs to compare".to_string() } else { format!("none of the {} outputs changed", ctx.outputs.len()) };
+        findings.push(Finding::new(
+            rule,
+            format!("outputs from t = {saved_time} over {} steps", first.len()),
+            format!("inconclusive: {what} over the compared steps, with {} inputs driven by the deterministic signal; the round trip proves nothing", signal.inputs.len()),
+        ));
+    }
     if serialize && blob.len() > 1 {
         // A truncated blob is malformed input: it must be refused, not read past its end.
         let de = ctx.need(ctx.api.fmi2DeSerializeFMUstate, "fmi2DeSerializeFMUstate")?;
@@ -792,6 +896,7 @@ fn state_round_trip(ctx: &Ctx, serialize: bool, findings: &mut Vec<Finding>, inf
         }
     }
     info["steps_compared"] = json!(first.len());
+    info["inputs_driven"] = json!(signal.inputs.len());
     inst.terminate()?;
     Ok(())
 }

@@ -6,7 +6,7 @@
  *   -DZERO_START          fmi2Instantiate leaves gain at 0 although its start is 1
  *   -DWRONG_OTHER_STARTS  order, enabled and label do not start at their declared values
  *   -DCONSTANT_OUTPUT     x stays 0 whatever the input (outputs that never change)
- *   -DIGNORE_SET_STATE    fmi2SetFMUstate returns fmi2OK without restoring anything */
+ *   -DIGNORE_SET_STATE    fmi2SetFMUstate restores the time only, not x (a broken state) */
 #include <stdlib.h>
 #include <string.h>
 
@@ -184,7 +184,9 @@ EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
 
 EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) {
     if (!s) return refuse(c, "fmi2SetFMUstate: NULL state");
-#ifndef IGNORE_SET_STATE
+#ifdef IGNORE_SET_STATE
+    ((Drive *)c)->v.time = ((Values *)s)->time;
+#else
     ((Drive *)c)->v = *(Values *)s;
 #endif
     return fmi2OK;
