@@ -173,6 +173,28 @@ fn the_state_probes_drive_the_inputs_and_constant_outputs_are_inconclusive() {
         assert_fails_with(&o, &text, rule, &["outputs from t = 0.5", "over 50 steps", "inconclusive: none of the 1 outputs changed over the compared steps, with 1 inputs driven"]);
     }
     assert!(text.contains("PASS run.sequence\n"), "{text}");
+    // Still constant over a longer experiment: the window runs on to the stop time (1000 steps,
+    // saved at step 100) before it gives up.
+    let (o, text) = verify(&[&fmu, Path::new("--stop-time"), Path::new("10")]);
+    assert_fails_with(&o, &text, "state.get-set", &["outputs from t = 1", "over 900 steps", "inconclusive: none of the 1 outputs changed"]);
+    // An FMU that acts only after t = 5 (as disk_recovery acts at the end of its first 0.25 s
+    // window): the compared window runs on until x moves, so the broken fmi2SetFMUstate is
+    // caught (the re-run starts from the x the first run reached after t = 5) instead of the
+    // probe being inconclusive, and the good one passes.
+    let fmu = drive_fmu(&dir, &["-DLATE_OUTPUT", "-DIGNORE_SET_STATE"]);
+    let (o, text) = verify(&[&fmu, Path::new("--stop-time"), Path::new("10")]);
+    assert_fails_with(&o, &text, "state.get-set", &["output 'x' at t = 1.01", "after restoring the state of t = 1.0", "instead of 0.0"]);
+    assert!(!text.contains("inconclusive"), "{text}");
+    let fmu = drive_fmu(&dir, &["-DLATE_OUTPUT"]);
+    let json = dir.join("late.json");
+    let (o, text) = verify(&[&fmu, Path::new("--stop-time"), Path::new("10"), Path::new("--json"), &json]);
+    assert!(o.status.success(), "{text}");
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    // Saved at t = 1 (step 100), x first moves in step 500 (ending at t = 5.01), then 100 more.
+    assert_eq!(report["info"]["probe.fmu-state"]["steps_compared"], 500, "{report}");
+    // With the default stop time 1 it never moves: inconclusive, not a pass.
+    let (o, text) = verify(&[&fmu]);
+    assert_fails_with(&o, &text, "state.get-set", &["inconclusive: none of the 1 outputs changed"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

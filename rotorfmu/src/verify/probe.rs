@@ -797,6 +797,10 @@ impl InputSignal {
     }
 }
 
+/// The longest continuation of the state probes (8 s at 8192 Hz), to bound their time on an FMU
+/// whose outputs never change.
+const LONGEST_STATE_WINDOW: usize = 1 << 16;
+
 /// Get (or serialize) the state halfway, step on, restore, step again: the two continuations
 /// must be identical bit for bit (FMI 2.0, 2.1.8: the state is the complete FMU state).
 fn state_round_trip(ctx: &Ctx, serialize: bool, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(), Finding> {
@@ -840,18 +844,38 @@ fn state_round_trip(ctx: &Ctx, serialize: bool, findings: &mut Vec<Finding>, inf
         inst.check("fmi2FreeFMUstate", unsafe { free_state(inst.c, &mut state) })?;
         info["serialized_bytes"] = json!(size);
     }
-    let run_on = |from: f64| -> Result<Vec<Vec<f64>>, Finding> {
-        let mut rows = Vec::new();
+    // The compared window: `total - half` steps, but an FMU whose outputs only move later (a
+    // sampled logic that acts at the end of a 0.25 s window, disk_recovery) would make it
+    // vacuous, so the first continuation runs on until an output has changed and then as many
+    // steps again, at most to the stop time (and LONGEST_STATE_WINDOW steps); the second
+    // continuation runs the same number of steps.
+    let minimum = total.max(half + 1) - half;
+    let longest = steps_of(p).saturating_sub(half).clamp(minimum, LONGEST_STATE_WINDOW);
+    let run_on = |from: f64, steps: Option<usize>| -> Result<Vec<Vec<f64>>, Finding> {
+        let mut rows: Vec<Vec<f64>> = Vec::new();
         let mut t = from;
-        for k in half..total.max(half + 1) {
+        let mut changed_at: Option<usize> = None;
+        for k in half.. {
+            let n = rows.len();
+            let done = match steps {
+                Some(s) => n >= s,
+                None => n >= longest || (n >= minimum && changed_at.is_some_and(|c| n >= c + minimum)),
+            };
+            if done {
+                break;
+            }
             drive(k)?;
             inst.step(t, p.step)?;
             t += p.step;
-            rows.push(inst.outputs()?);
+            let row = inst.outputs()?;
+            if changed_at.is_none() && row.iter().zip(&at_saved).any(|(x, y)| x.to_bits() != y.to_bits()) {
+                changed_at = Some(n);
+            }
+            rows.push(row);
         }
         Ok(rows)
     };
-    let first = run_on(saved_time)?;
+    let first = run_on(saved_time, None)?;
     if serialize {
         let de = ctx.need(ctx.api.fmi2DeSerializeFMUstate, "fmi2DeSerializeFMUstate")?;
         mark("fmi2DeSerializeFMUstate");
@@ -859,7 +883,7 @@ fn state_round_trip(ctx: &Ctx, serialize: bool, findings: &mut Vec<Finding>, inf
     }
     mark("fmi2SetFMUstate");
     inst.check("fmi2SetFMUstate", unsafe { set_state(inst.c, state) })?;
-    let second = run_on(saved_time)?;
+    let second = run_on(saved_time, Some(first.len()))?;
     let _ = unsafe { free_state(inst.c, &mut state) };
     let rule = if serialize { "state.serialize" } else { "state.get-set" };
     'outer: for (k, (a, b)) in first.iter().zip(&second).enumerate() {

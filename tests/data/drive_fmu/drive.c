@@ -6,7 +6,9 @@
  *   -DZERO_START          fmi2Instantiate leaves gain at 0 although its start is 1
  *   -DWRONG_OTHER_STARTS  order, enabled and label do not start at their declared values
  *   -DCONSTANT_OUTPUT     x stays 0 whatever the input (outputs that never change)
- *   -DIGNORE_SET_STATE    fmi2SetFMUstate restores the time only, not x (a broken state) */
+ *   -DIGNORE_SET_STATE    fmi2SetFMUstate restores the time only, not x (a broken state)
+ *   -DLATE_OUTPUT         x stays 0 until t = 5 (an FMU that acts only late, as a sampled
+ *                         logic evaluating long windows does) */
 #include <stdlib.h>
 #include <string.h>
 
@@ -241,7 +243,9 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
     if (m->state != STEP_COMPLETE) return refuse(m, "fmi2DoStep: illegal call");
     if (!(h > 0)) return refuse(m, "fmi2DoStep: the step size must be > 0");
     if (t - m->v.time > 1e-9 * (1 + (t < 0 ? -t : t)) || m->v.time - t > 1e-9 * (1 + (t < 0 ? -t : t))) return refuse(m, "fmi2DoStep: wrong communication point");
-#ifndef CONSTANT_OUTPUT
+#if defined(LATE_OUTPUT)
+    if (t + h > 5.0) m->v.real[VR_X] += m->v.real[VR_GAIN] * m->v.real[VR_U] * h;
+#elif !defined(CONSTANT_OUTPUT)
     m->v.real[VR_X] += m->v.real[VR_GAIN] * m->v.real[VR_U] * h;
 #endif
     m->v.time = t + h;
