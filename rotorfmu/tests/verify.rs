@@ -469,3 +469,34 @@ fn usage_errors_exit_with_2() {
     assert_eq!(o.status.code(), Some(2), "{text}");
     assert!(text.contains("unknown option '--colour'"), "{text}");
 }
+
+/// The rows of a table of tests/data/schema_corpus (written by its make_corpus.py).
+fn schema_corpus(table: &str) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(workspace().join("tests/data/schema_corpus").join(table)).unwrap();
+    text.lines().filter(|l| !l.starts_with('#')).map(|l| l.split('\t').map(String::from).collect()).collect()
+}
+
+#[test]
+fn every_malformed_description_of_the_schema_corpus_is_named_and_the_valid_ones_pass() {
+    let dir = scratch("schema");
+    let corpus = workspace().join("tests/data/schema_corpus");
+    let so = std::fs::read(drive_fmu(&dir, &[]).with_file_name("drive.so")).unwrap();
+    let package = |xml: &str| {
+        let fmu = dir.join(xml.replace(".xml", ".fmu"));
+        write_entries(&fmu, &[("modelDescription.xml".into(), std::fs::read(corpus.join(xml)).unwrap()), ("binaries/linux64/drive.so".into(), so.clone())]);
+        fmu
+    };
+    let malformed = schema_corpus("cases.tsv");
+    assert!(malformed.len() >= 40, "{} cases", malformed.len());
+    for row in &malformed {
+        let (o, text) = verify(&[&package(&row[0])]);
+        // (what is broken, then the fragment of the finding)
+        assert_fails_with(&o, &text, "xml.schema", &[&row[2]]);
+        assert!(o.status.code() == Some(1), "{}: {text}", row[1]);
+    }
+    for row in &schema_corpus("valid.tsv") {
+        let (o, text) = verify(&[&package(&row[0])]);
+        assert!(o.status.success() && text.contains("PASS xml.schema\n"), "{}: {text}", row[1]);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -11,6 +11,7 @@ mod probe;
 mod reference;
 mod report;
 mod rules;
+mod schema;
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -41,8 +42,9 @@ pub const RULES: &[(&str, &str)] = &[
     ("archive.binary", "binaries/linux64/<modelIdentifier>.so is present (FMI 2.0, 2.3)"),
     ("xml.well-formed", "modelDescription.xml is well-formed XML with root <fmiModelDescription>"),
     ("xml.fmi-version", "fmiVersion=\"2.0\" (FMI 2.0, 2.2.1)"),
+    ("xml.schema", "modelDescription.xml is valid by the FMI 2.0 XSD: elements, their order and number, attributes and their types (FMI 2.0, 2.2, fmi2ModelDescription.xsd)"),
     ("xml.required-attributes", "modelName, guid; name, valueReference and one type element per ScalarVariable (FMI 2.0, 2.2.1, 2.2.7)"),
-    ("xml.co-simulation", "a <CoSimulation> element with a C-identifier modelIdentifier, boolean flags (FMI 2.0, 4.3.1)"),
+    ("xml.co-simulation", "a <CoSimulation> element with a C-identifier modelIdentifier (FMI 2.0, 4.3.1)"),
     ("xml.unique-names", "variable names are unique (FMI 2.0, 2.2.7)"),
     ("xml.structured-names", "names follow the grammar of variableNamingConvention (FMI 2.0, 2.2.9)"),
     ("xml.causality-variability", "legal causality/variability combination; only Real may be continuous (FMI 2.0, 2.2.7)"),
@@ -281,6 +283,7 @@ fn static_and_dynamic(o: &Options, dir: &Path, out: &mut Outcome) -> Result<(), 
     if broken_xml {
         return Err("modelDescription.xml is not well-formed".into());
     }
+    out.findings.extend(schema::check(&xml));
     out.findings.extend(rules::check(&md));
     out.ran.extend(["xml.".to_string(), "structure.".to_string()]);
     out.info.insert("model_name".into(), json!(md.attribute("modelName")));

@@ -105,7 +105,7 @@ pub struct CoSimulation {
 
 impl CoSimulation {
     pub fn flag(&self, name: &str) -> bool {
-        self.attributes.iter().any(|(k, v)| k == name && (v == "true" || v == "1"))
+        self.attributes.iter().any(|(k, v)| k == name && matches!(v.trim(), "true" | "1"))
     }
 }
 

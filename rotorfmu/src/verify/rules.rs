@@ -48,11 +48,7 @@ fn root(md: &ModelDescription, f: &mut Vec<Finding>) {
                 )),
                 _ => {}
             }
-            for (k, v) in &cs.attributes {
-                if k != "modelIdentifier" && (k.starts_with("can") || k.starts_with("needs") || k.starts_with("provides")) && v != "true" && v != "false" {
-                    f.push(Finding::new("xml.co-simulation", format!("CoSimulation (line {})", cs.line), format!("{k}=\"{v}\" is not a boolean")));
-                }
-            }
+            // The capability flags' values (xs:boolean: true, false, 1, 0) are xml.schema's.
         }
     }
 }
