@@ -125,7 +125,15 @@ fn drive_fmu(dir: &Path, defines: &[&str]) -> PathBuf {
     let o = Command::new("cc").args(["-shared", "-fPIC", "-O1"]).args(defines).arg("-o").arg(&so).arg(data.join("drive.c")).output().expect("cc not found");
     assert!(o.status.success(), "cc failed: {}", String::from_utf8_lossy(&o.stderr));
     let fmu = dir.join("drive.fmu");
-    write_entries(&fmu, &[("modelDescription.xml".into(), std::fs::read(data.join("modelDescription.xml")).unwrap()), ("binaries/linux64/drive.so".into(), std::fs::read(&so).unwrap())]);
+    write_entries(
+        &fmu,
+        &[
+            ("modelDescription.xml".into(), std::fs::read(data.join("modelDescription.xml")).unwrap()),
+            ("binaries/linux64/drive.so".into(), std::fs::read(&so).unwrap()),
+            // What -DNAIVE_RESOURCE_PATH opens.
+            ("resources/drive.txt".into(), b"resource of the drive FMU\n".to_vec()),
+        ],
+    );
     fmu
 }
 
@@ -497,6 +505,42 @@ fn every_malformed_description_of_the_schema_corpus_is_named_and_the_valid_ones_
     for row in &schema_corpus("valid.tsv") {
         let (o, text) = verify(&[&package(&row[0])]);
         assert!(o.status.success() && text.contains("PASS xml.schema\n"), "{}: {text}", row[1]);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn what_breaks_in_other_masters_is_caught_and_the_good_fmus_pass() {
+    let dir = scratch("masters");
+    // The good drive FMU passes the six rules (its String parameter is set and read back, its
+    // one log category accepted), and so does the lag FMU (no String variables: skipped).
+    let fmu = drive_fmu(&dir, &[]);
+    let json = dir.join("good.json");
+    let (o, text) = verify(&[&fmu, Path::new("--json"), &json]);
+    assert!(o.status.success(), "{text}");
+    for rule in ["run.threads", "run.reload", "run.reset", "run.resource-uri", "run.strings", "misuse.unknown-log-category"] {
+        assert!(text.contains(&format!("PASS {rule}\n")), "{rule}: {text}");
+    }
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(report["info"]["probe.reload"]["unloaded"], true, "a C binary is unmapped by dlclose: {report}");
+    assert_eq!(report["info"]["probe.strings"]["set"], 1, "{report}");
+    let (o, text) = verify(&[&lag_fmu(&dir, &[])]);
+    assert!(o.status.success() && text.contains("PASS run.reset\n") && text.contains("SKIP run.strings (no String variables are declared)"), "{text}");
+    // Each broken variant: the rule and what it names.
+    let cases: &[(&[&str], &str, &[&str])] = &[
+        (&["-DRESET_KEEPS_STATE"], "run.reset", &["output 'x' at t = 0 (after initialisation)", "after fmi2Terminate and fmi2Reset the same run gives"]),
+        (&["-DACCEPT_ANY_CATEGORY"], "misuse.unknown-log-category", &["fmi2SetDebugLogging(fmi2True, [\"verify-no-such-category-7f3a\"]) returned fmi2OK", "LogCategories declares [\"logStatusError\"]"]),
+        (&["-DSTRING_BY_POINTER"], "run.strings", &["variable 'label' (valueReference 0, String)", "in Initialization Mode: set to \"verify: label = ", "the FMU must copy the string"]),
+        (&["-DNAIVE_RESOURCE_PATH"], "run.resource-uri", &["returned NULL for fmuResourceLocation \"file:///", "resource%20location%20with%20spaces/resources/\""]),
+        (&["-DNAIVE_RESOURCE_PATH"], "run.resource-uri", &["returned NULL for fmuResourceLocation \"file:/tmp/"]),
+        (&["-DSHARED_SCRATCH"], "run.threads", &["output 'x' at t = ", "stepped in its own thread while the other stepped in another, gives", "one instance alone gives"]),
+        (&["-DLEFTOVER_THREAD", "-pthread"], "run.reload", &["crashed: killed by signal 11 (SIGSEGV) during the binary unloaded (dlclose), waiting 25 ms"]),
+    ];
+    for (defines, rule, needles) in cases {
+        let (o, text) = verify(&[&drive_fmu(&dir, defines)]);
+        assert_fails_with(&o, &text, rule, needles);
+        // The breakage is that rule's alone: the standard run still passes.
+        assert!(text.contains("PASS run.sequence\n"), "{defines:?}: {text}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -129,6 +129,8 @@ pub struct ModelDescription {
     pub derivatives: Vec<Unknown>,
     pub initial_unknowns: Vec<Unknown>,
     pub has_model_structure: bool,
+    /// The `name`s of `LogCategories/Category`.
+    pub log_categories: Vec<String>,
 }
 
 impl ModelDescription {
@@ -290,6 +292,7 @@ pub fn parse(text: &str) -> (ModelDescription, Vec<Finding>) {
                 }
             }
             ("fmiModelDescription", "ModelStructure") => md.has_model_structure = true,
+            ("LogCategories", "Category") => md.log_categories.push(get(&attrs, "name").unwrap_or_default()),
             (list @ ("Outputs" | "Derivatives" | "InitialUnknowns"), "Unknown") => {
                 let unknown = Unknown {
                     index: get(&attrs, "index").unwrap_or_default(),

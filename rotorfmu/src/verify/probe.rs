@@ -27,11 +27,18 @@ pub const PROBES: &[(&str, &str)] = &[
     ("invalid-value-reference", "misuse.invalid-value-reference"),
     ("repeat-instantiate", "run.repeat-instantiate"),
     ("two-instances", "run.two-instances"),
+    ("threads", "run.threads"),
+    ("reload", "run.reload"),
+    ("reset", "run.reset"),
+    ("resource-uri", "run.resource-uri"),
+    ("strings", "run.strings"),
+    ("log-categories", "misuse.unknown-log-category"),
     ("fmu-state", "state.get-set"),
     ("serialize-state", "state.serialize"),
 ];
 
 /// What the parent passes to every probe (`<dir>/probe.json`).
+#[derive(Clone)]
 pub struct Plan {
     pub start: f64,
     pub stop: f64,
@@ -214,12 +221,17 @@ impl Ctx {
     }
 
     fn instantiate_with(&self, guid: &str) -> Result<Option<Instance<'_>>, Finding> {
+        self.instantiate_at(guid, &self.resources)
+    }
+
+    /// fmi2Instantiate with this GUID and fmuResourceLocation; None when it returns NULL.
+    fn instantiate_at(&self, guid: &str, resources: &str) -> Result<Option<Instance<'_>>, Finding> {
         let instantiate = self.need(self.api.fmi2Instantiate, "fmi2Instantiate")?;
         let sink = Box::new(Sink::default());
         let callbacks = Box::new(ffi::callbacks_logging_to(&sink));
         let name = c_string("verify");
         let guid = c_string(guid);
-        let resources = c_string(&self.resources);
+        let resources = c_string(resources);
         mark("fmi2Instantiate");
         // SAFETY: valid C strings and callbacks that outlive the instance (boxed, moved into it).
         let c = unsafe { instantiate(name.as_ptr(), ffi::CO_SIMULATION, guid.as_ptr(), resources.as_ptr(), &*callbacks, 0, 0) };
@@ -235,6 +247,12 @@ impl Ctx {
 
     fn initialized(&self) -> Result<Instance<'_>, Finding> {
         let inst = self.instantiate()?;
+        self.enter_init(&inst)?;
+        Ok(inst)
+    }
+
+    /// fmi2SetupExperiment and fmi2EnterInitializationMode.
+    fn enter_init(&self, inst: &Instance) -> Result<(), Finding> {
         let p = &self.plan;
         let setup = self.need(self.api.fmi2SetupExperiment, "fmi2SetupExperiment")?;
         mark("fmi2SetupExperiment");
@@ -242,8 +260,7 @@ impl Ctx {
         inst.check("fmi2SetupExperiment", unsafe { setup(inst.c, p.tolerance.is_some() as c_int, p.tolerance.unwrap_or(0.0), p.start, 1, p.stop) })?;
         let enter = self.need(self.api.fmi2EnterInitializationMode, "fmi2EnterInitializationMode")?;
         mark("fmi2EnterInitializationMode");
-        inst.check("fmi2EnterInitializationMode", unsafe { enter(inst.c) })?;
-        Ok(inst)
+        inst.check("fmi2EnterInitializationMode", unsafe { enter(inst.c) })
     }
 
     fn exit_init(&self, inst: &Instance) -> Result<(), Finding> {
@@ -443,6 +460,12 @@ fn child(name: &str, dir: &Path, findings: &mut Vec<Finding>, info: &mut Value) 
             info["steps_compared"] = json!(n);
             Ok(())
         }
+        "threads" => threads(&ctx, findings, info),
+        "reload" => reload(ctx, &so, findings, info),
+        "reset" => reset(&ctx, findings, info),
+        "resource-uri" => resource_uri(&ctx, dir, findings, info),
+        "strings" => strings(&ctx, findings, info),
+        "log-categories" => log_categories(&ctx, findings, info),
         "start-values" => start_values(&ctx, findings, info),
         "fmu-state" | "serialize-state" => state_round_trip(&ctx, name == "serialize-state", findings, info),
         other => Err(fail(format!("unknown probe '{other}'"))),
@@ -708,9 +731,10 @@ fn inst_setter<'a>(inst: &'a Instance<'a>) -> impl Fn(VarType, &[u32], &[f64]) -
     }
 }
 
-/// The deterministic input signal of the state probes: before step k every input is set from
-/// k alone, so both continuations see the same inputs. Real: within [min, max] when both are
-/// declared (centre plus 45 % of the width times a sine of period 37 steps, phase per input),
+/// The deterministic input signal of the state probes (and of run.threads, run.reload,
+/// run.reset, run.resource-uri): before step k every input is set from k alone, so both
+/// continuations see the same inputs. Real: within [min, max] when both are declared (centre
+/// plus 45 % of the width times a sine of period 37 steps, phase per input),
 /// else around the start (0 if none) with 10 % of |start| (1e-3 nominal if start is 0) as
 /// amplitude, clamped to a one-sided bound. Integer/Enumeration with both min and max
 /// declared: the start and its neighbour inside the bounds, alternating every 10 steps
@@ -795,6 +819,314 @@ impl InputSignal {
         }
         Ok(())
     }
+}
+
+/// Steps of the runs that run.threads, run.reload, run.reset and run.resource-uri compare (two
+/// to four fresh instances each): enough for a difference to show. (Their cost is elsewhere: a
+/// fresh rotor FMU whose speed input changes from step to step builds a table of step matrices
+/// once, 0.2-0.4 s on rig_rotor.)
+const RUN_PROBE_STEPS: usize = 16;
+
+/// A run of `steps` steps with the inputs driven by `signal` from its step `offset` on: the
+/// outputs after initialisation and after every step.
+fn driven_run(inst: &Instance, signal: &InputSignal, offset: usize, steps: usize) -> Result<Vec<Vec<f64>>, Finding> {
+    let p = &inst.ctx.plan;
+    let mut rows = vec![inst.outputs()?];
+    let mut t = p.start;
+    for k in 0..steps {
+        signal.apply(inst, k + offset).map_err(|m| inst.ctx.finding("inputs", m))?;
+        inst.step(t, p.step)?;
+        t += p.step;
+        rows.push(inst.outputs()?);
+    }
+    Ok(rows)
+}
+
+/// A fresh instance through `driven_run`, terminated.
+fn fresh_run(ctx: &Ctx, signal: &InputSignal, offset: usize, steps: usize) -> Result<Vec<Vec<f64>>, Finding> {
+    let inst = ctx.stepping()?;
+    let rows = driven_run(&inst, signal, offset, steps)?;
+    inst.terminate()?;
+    Ok(rows)
+}
+
+/// The first (row, output) where two runs differ bit for bit, with both values.
+fn first_difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> Option<(usize, usize, f64, f64)> {
+    a.iter().zip(b).enumerate().find_map(|(r, (x, y))| x.iter().zip(y).position(|(u, v)| u.to_bits() != v.to_bits()).map(|i| (r, i, x[i], y[i])))
+}
+
+/// Where row `r` of a `driven_run` is: the output and its time.
+fn at_row(ctx: &Ctx, r: usize, i: usize) -> String {
+    let t = ctx.plan.start + r as f64 * ctx.plan.step;
+    format!("output '{}' at t = {t}{}", ctx.outputs[i].0, if r == 0 { " (after initialisation)" } else { "" })
+}
+
+/// Two instances, each created, initialised and stepped in a thread of its own at the same time
+/// (they start together), with the same driven inputs: each must give what one instance gives
+/// alone. Global data read, modified and written without a lock by both threads (a shared
+/// scratch variable, a counter) changes what each computes although instances are independent
+/// (FMI 2.0, 2.1.5); a master such as libcosim steps its FMUs in parallel. (One reference run
+/// for both: a fresh rotor FMU with a driven speed builds a table of step matrices, 0.2-0.4 s.)
+fn threads(ctx: &Ctx, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(), Finding> {
+    if ctx.md.co_simulation.as_ref().is_some_and(|c| c.flag("canBeInstantiatedOnlyOncePerProcess")) {
+        info["skipped"] = json!("canBeInstantiatedOnlyOncePerProcess is declared");
+        return Ok(());
+    }
+    const THREADS: usize = 2;
+    let n = steps_of(&ctx.plan).min(RUN_PROBE_STEPS);
+    let signal = InputSignal::of(&ctx.md);
+    let alone = fresh_run(ctx, &signal, 0, n)?;
+    let barrier = std::sync::Barrier::new(THREADS);
+    mark("two instances instantiated, initialised and stepped in two threads at once");
+    let together: Vec<Result<Vec<Vec<f64>>, Finding>> = std::thread::scope(|scope| {
+        let (barrier, signal) = (&barrier, &signal);
+        let handles: Vec<_> = (0..THREADS)
+            .map(|_| {
+                scope.spawn(move || {
+                    let inst = ctx.stepping();
+                    // Both threads wait here, also when one failed, so that neither waits forever.
+                    barrier.wait();
+                    let inst = inst?;
+                    let rows = driven_run(&inst, signal, 0, n)?;
+                    inst.terminate()?;
+                    Ok(rows)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err(ctx.finding("thread", "a probe thread panicked".into())))).collect()
+    });
+    for (k, result) in together.into_iter().enumerate() {
+        match result {
+            Err(f) => findings.push(Finding { message: format!("instance {} of 2, in its own thread while the other stepped: {}", k + 1, f.message), ..f }),
+            Ok(rows) => {
+                if let Some((r, i, a, b)) = first_difference(&alone, &rows) {
+                    findings.push(ctx.finding(
+                        &at_row(ctx, r, i),
+                        format!("instance {} of 2, stepped in its own thread while the other stepped in another, gives {b:?}; one instance alone gives {a:?} (state shared between instances without a lock)", k + 1),
+                    ));
+                }
+            }
+        }
+    }
+    info["steps_compared"] = json!(n);
+    info["inputs_driven"] = json!(signal.inputs.len());
+    Ok(())
+}
+
+/// Whether the binary is still mapped: dlopen with RTLD_NOLOAD finds it.
+fn is_loaded(so: &Path) -> bool {
+    // <dlfcn.h> (glibc): RTLD_NOLOAD loads nothing and runs no initialiser.
+    const RTLD_NOLOAD: c_int = 4;
+    // SAFETY: nothing is loaded; the handle found (if any) is closed when dropped.
+    unsafe { libloading::os::unix::Library::open(Some(so), RTLD_NOLOAD | libloading::os::unix::RTLD_LAZY) }.is_ok()
+}
+
+/// The binary loaded, run, freed (dlclose) and loaded again in one process, as a master that
+/// loads an FMU per simulation does (fmpy's `simulate_fmu` in a loop): the second run must give
+/// the first one's outputs, and nothing the binary left behind may crash the process (a thread
+/// still running in the unmapped code: the probe waits 25 ms before loading again). Whether
+/// dlclose really unmapped the binary is reported (`unloaded`; glibc keeps a library with
+/// thread-local destructors, such as Rust's, mapped).
+fn reload(ctx: Ctx, so: &Path, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(), Finding> {
+    let n = steps_of(&ctx.plan).min(RUN_PROBE_STEPS);
+    let signal = InputSignal::of(&ctx.md);
+    let first = fresh_run(&ctx, &signal, 0, n)?;
+    let Ctx { api, md, guid, resources, plan, outputs, rule } = ctx;
+    mark("dlclose of the binary");
+    drop(api);
+    let still_loaded = is_loaded(so);
+    info["unloaded"] = json!(!still_loaded);
+    mark("the binary unloaded (dlclose), waiting 25 ms");
+    std::thread::sleep(Duration::from_millis(25));
+    mark("loading the binary a second time");
+    let api = Api::load(so).map_err(|m| Finding::new(rule, "dlopen after dlclose".into(), m))?;
+    let ctx = Ctx { api, md, guid, resources, plan, outputs, rule };
+    let second = fresh_run(&ctx, &signal, 0, n)?;
+    if let Some((r, i, a, b)) = first_difference(&first, &second) {
+        let how = if still_loaded { "the binary stayed mapped" } else { "the binary was unmapped and mapped again" };
+        findings.push(ctx.finding(&at_row(&ctx, r, i), format!("after dlclose and a second dlopen the same run gives {b:?} instead of {a:?} ({how}): state left behind by the first load")));
+    }
+    info["steps_compared"] = json!(n);
+    Ok(())
+}
+
+/// The same run, fmi2Terminate, fmi2Reset and the run again: identical outputs, bit for bit
+/// (FMI 2.0, 2.1.6: after fmi2Reset the FMU is as after fmi2Instantiate).
+fn reset(ctx: &Ctx, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(), Finding> {
+    let reset = ctx.need(ctx.api.fmi2Reset, "fmi2Reset")?;
+    let n = steps_of(&ctx.plan).min(RUN_PROBE_STEPS);
+    let signal = InputSignal::of(&ctx.md);
+    let inst = ctx.stepping()?;
+    let first = driven_run(&inst, &signal, 0, n)?;
+    inst.terminate()?;
+    mark("fmi2Reset");
+    inst.check("fmi2Reset", unsafe { reset(inst.c) })?;
+    ctx.enter_init(&inst)?;
+    ctx.exit_init(&inst)?;
+    let second = driven_run(&inst, &signal, 0, n)?;
+    inst.terminate()?;
+    if let Some((r, i, a, b)) = first_difference(&first, &second) {
+        findings.push(ctx.finding(&at_row(ctx, r, i), format!("after fmi2Terminate and fmi2Reset the same run gives {b:?} instead of {a:?} (the FMU must be as after fmi2Instantiate)")));
+    }
+    info["steps_compared"] = json!(n);
+    Ok(())
+}
+
+fn copy_dir(from: &Path, to: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(to)?;
+    if !from.is_dir() {
+        return Ok(());
+    }
+    for entry in std::fs::read_dir(from)? {
+        let entry = entry?;
+        let target = to.join(entry.file_name());
+        if entry.file_type()?.is_dir() {
+            copy_dir(&entry.path(), &target)?;
+        } else {
+            std::fs::copy(entry.path(), &target)?;
+        }
+    }
+    Ok(())
+}
+
+/// fmuResourceLocation as other masters write it (FMI 2.0, 2.1.5: a URI, RFC 3986): the
+/// extracted resources/ copied into a folder whose name has spaces (percent-encoded, %20), given
+/// as file:///path (fmpy, verify) and as file:/path (no authority, RFC 8089; Java and some C
+/// masters write it). fmi2Instantiate must accept both, and both runs must give the outputs of
+/// the run with verify's own location. The inputs are left at their start values: what a wrong
+/// location breaks shows at instantiation and initialisation, and a driven speed input would
+/// make each of the three rotor FMU instances build its table of step matrices (0.2-0.4 s).
+fn resource_uri(ctx: &Ctx, dir: &Path, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(), Finding> {
+    let target = dir.join("resource location with spaces").join("resources");
+    copy_dir(&dir.join("resources"), &target).map_err(|e| ctx.finding("resources", format!("cannot copy resources/ to {}: {e}", target.display())))?;
+    let triple_slash = file_uri(&target);
+    let single_slash = format!("file:{}", &triple_slash["file://".len()..]);
+    let n = steps_of(&ctx.plan).min(RUN_PROBE_STEPS);
+    let at_rest = InputSignal { inputs: Vec::new() };
+    let run_at = |uri: &str| -> Result<Option<Vec<Vec<f64>>>, Finding> {
+        let Some(inst) = ctx.instantiate_at(&ctx.guid, uri)? else { return Ok(None) };
+        ctx.enter_init(&inst)?;
+        ctx.exit_init(&inst)?;
+        let rows = driven_run(&inst, &at_rest, 0, n)?;
+        inst.terminate()?;
+        Ok(Some(rows))
+    };
+    let own = run_at(&ctx.resources)?.ok_or_else(|| ctx.finding("fmi2Instantiate", format!("returned NULL for verify's own resource location {}", ctx.resources)))?;
+    for uri in [&triple_slash, &single_slash] {
+        match run_at(uri) {
+            Err(f) => findings.push(Finding { message: format!("with fmuResourceLocation \"{uri}\": {}", f.message), ..f }),
+            Ok(None) => findings.push(ctx.finding("fmi2Instantiate", format!("returned NULL for fmuResourceLocation \"{uri}\" (the resources/ folder, in a folder whose name has spaces)"))),
+            Ok(Some(rows)) => {
+                if let Some((r, i, a, b)) = first_difference(&own, &rows) {
+                    findings.push(ctx.finding(&at_row(ctx, r, i), format!("with fmuResourceLocation \"{uri}\" the run gives {b:?}, with \"{}\" {a:?}", ctx.resources)));
+                }
+            }
+        }
+    }
+    info["locations"] = json!([triple_slash, single_slash]);
+    Ok(())
+}
+
+/// String variables (FMI 2.0, 2.1.7): fmi2GetString returns a UTF-8 string for every one, in
+/// Initialization Mode and after it; a String input or fixed/tunable parameter set before
+/// initialisation (as masters set start values) reads back the value set, also after the master
+/// reused its buffer: the FMU must copy the string, not keep the pointer.
+fn strings(ctx: &Ctx, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(), Finding> {
+    let declared: Vec<(&str, u32, bool)> = ctx
+        .md
+        .variables
+        .iter()
+        .filter(|v| v.var_type == Some(VarType::String))
+        .filter_map(|v| Some((v.name.as_str(), v.value_reference?, v.causality == "input" || (v.causality == "parameter" && matches!(v.variability.as_str(), "fixed" | "tunable")))))
+        .collect();
+    if declared.is_empty() {
+        info["skipped"] = json!("no String variables are declared");
+        return Ok(());
+    }
+    let get = ctx.need(ctx.api.fmi2GetString, "fmi2GetString")?;
+    let set = ctx.need(ctx.api.fmi2SetString, "fmi2SetString")?;
+    let settable: Vec<&(&str, u32, bool)> = declared.iter().filter(|v| v.2).collect();
+    // Longer than a small fixed buffer, non-ASCII, with a '%' and quotes.
+    let values: Vec<String> = settable.iter().map(|(name, _, _)| format!("verify: {name} = \"\u{fc}nic\u{f6}de \u{20ac} 100%\" {}", "x".repeat(80))).collect();
+    let mut buffers: Vec<Vec<u8>> = values.iter().map(|v| c_string(v).into_bytes_with_nul()).collect();
+    let inst = ctx.instantiate()?;
+    if !settable.is_empty() {
+        let ptrs: Vec<*const c_char> = buffers.iter().map(|b| b.as_ptr() as *const c_char).collect();
+        let vrs: Vec<c_uint> = settable.iter().map(|v| v.1).collect();
+        mark("fmi2SetString before initialisation");
+        inst.check("fmi2SetString before initialisation", unsafe { set(inst.c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) })?;
+        // The master reuses its buffers.
+        for b in buffers.iter_mut() {
+            let end = b.len() - 1;
+            b[..end].fill(b'#');
+        }
+    }
+    ctx.enter_init(&inst)?;
+    let mut compare = |when: &str| -> Result<(), Finding> {
+        for (name, vr, _) in &declared {
+            let mut p: *const c_char = std::ptr::null();
+            mark(&format!("fmi2GetString of '{name}' {when}"));
+            inst.check(&format!("fmi2GetString of '{name}'"), unsafe { get(inst.c, vr, 1, &mut p) })?;
+            let location = format!("variable '{name}' (valueReference {vr}, String)");
+            if p.is_null() {
+                findings.push(ctx.finding(&location, format!("{when}: fmi2GetString returned fmi2OK and NULL")));
+                continue;
+            }
+            // SAFETY: a NUL-terminated string the FMU owns until its next call.
+            let Ok(text) = unsafe { std::ffi::CStr::from_ptr(p) }.to_str() else {
+                findings.push(ctx.finding(&location, format!("{when}: fmi2GetString returned a string that is not UTF-8")));
+                continue;
+            };
+            if let Some(k) = settable.iter().position(|v| v.1 == *vr && v.0 == *name) {
+                if text != values[k] {
+                    findings.push(ctx.finding(&location, format!("{when}: set to {:?} before initialisation, fmi2GetString returns {text:?} (the FMU must copy the string; the master may reuse its buffer)", values[k])));
+                }
+            }
+        }
+        Ok(())
+    };
+    compare("in Initialization Mode")?;
+    ctx.exit_init(&inst)?;
+    compare("after fmi2ExitInitializationMode")?;
+    drop(compare);
+    inst.terminate()?;
+    drop(buffers);
+    info["strings"] = json!(declared.len());
+    info["set"] = json!(settable.len());
+    Ok(())
+}
+
+/// fmi2SetDebugLogging (FMI 2.0, 2.1.5): the categories of LogCategories are accepted, and a
+/// category that is not an allowed value is an illegal argument, refused with fmi2Error (as the
+/// Reference FMUs do). The standard lets an FMU allow categories it does not declare, so the
+/// probe's unknown category is a name no FMU can mean.
+fn log_categories(ctx: &Ctx, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(), Finding> {
+    let set = ctx.need(ctx.api.fmi2SetDebugLogging, "fmi2SetDebugLogging")?;
+    let declared = &ctx.md.log_categories;
+    if !declared.is_empty() {
+        let inst = ctx.instantiate()?;
+        let names: Vec<std::ffi::CString> = declared.iter().map(|c| c_string(c)).collect();
+        let ptrs: Vec<*const c_char> = names.iter().map(|c| c.as_ptr()).collect();
+        mark("fmi2SetDebugLogging with the declared categories");
+        let s = unsafe { set(inst.c, 1, ptrs.len(), ptrs.as_ptr()) };
+        if s != ffi::OK && s != ffi::WARNING {
+            findings.push(ctx.finding("fmi2SetDebugLogging", format!("fmi2SetDebugLogging(fmi2True, the {} categories of LogCategories {declared:?}) returned {}{}", declared.len(), status_name(s), inst.log_tail())));
+        }
+    }
+    let unknown = "verify-no-such-category-7f3a";
+    let inst = ctx.instantiate()?;
+    let name = c_string(unknown);
+    let ptrs = [name.as_ptr()];
+    mark("fmi2SetDebugLogging with an unknown category");
+    let s = unsafe { set(inst.c, 1, 1, ptrs.as_ptr()) };
+    if s != ffi::ERROR && s != ffi::FATAL {
+        findings.push(ctx.finding(
+            "fmi2SetDebugLogging",
+            format!("fmi2SetDebugLogging(fmi2True, [\"{unknown}\"]) returned {}; a category the FMU does not know must be refused with fmi2Error (LogCategories declares {declared:?})", status_name(s)),
+        ));
+    }
+    info["declared_categories"] = json!(declared.len());
+    Ok(())
 }
 
 /// The longest continuation of the state probes (8 s at 8192 Hz), to bound their time on an FMU

@@ -8,9 +8,25 @@
  *   -DCONSTANT_OUTPUT     x stays 0 whatever the input (outputs that never change)
  *   -DIGNORE_SET_STATE    fmi2SetFMUstate restores the time only, not x (a broken state)
  *   -DLATE_OUTPUT         x stays 0 until t = 5 (an FMU that acts only late, as a sampled
- *                         logic evaluating long windows does) */
+ *                         logic evaluating long windows does)
+ *   -DRESET_KEEPS_STATE   fmi2Reset returns fmi2OK but keeps x and the time
+ *   -DACCEPT_ANY_CATEGORY fmi2SetDebugLogging accepts any category
+ *   -DSTRING_BY_POINTER   fmi2SetString keeps the caller's pointer instead of a copy
+ *   -DNAIVE_RESOURCE_PATH fmi2Instantiate cuts "file://" off the resource location, decodes no
+ *                         %XX and opens resources/drive.txt there: NULL for file:/ or a %20
+ *   -DSHARED_SCRATCH      fmi2DoStep goes through one static variable for all instances (a data
+ *                         race when two threads step at once)
+ *   -DLEFTOVER_THREAD     every instance starts a thread that is never stopped (it runs on in
+ *                         the unloaded binary after dlclose); compile with -pthread */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(SHARED_SCRATCH) || defined(LEFTOVER_THREAD)
+#include <unistd.h>
+#endif
+#ifdef LEFTOVER_THREAD
+#include <pthread.h>
+#endif
 
 typedef void *fmi2Component;
 typedef void *fmi2ComponentEnvironment;
@@ -51,7 +67,8 @@ typedef struct {
     Values v;
     int order;
     int enabled;
-    char label[32];
+    char *label;           /* a copy the FMU owns */
+    const char *label_set; /* -DSTRING_BY_POINTER: the caller's pointer */
     const fmi2CallbackFunctions *cb;
 } Drive;
 
@@ -62,32 +79,91 @@ static fmi2Status refuse(Drive *m, const char *msg) {
 
 EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
 EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
-EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cat[]) { (void)c; (void)on; (void)n; (void)cat; return fmi2OK; }
+/* logStatusError is the one category (declared in LogCategories); any other is an illegal argument. */
+EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cat[]) {
+    (void)on;
+#ifdef ACCEPT_ANY_CATEGORY
+    (void)c; (void)n; (void)cat;
+#else
+    for (size_t i = 0; i < n; i++)
+        if (!cat || !cat[i] || strcmp(cat[i], "logStatusError") != 0) return refuse(c, "fmi2SetDebugLogging: unknown log category");
+#endif
+    return fmi2OK;
+}
 
-EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
-                                     const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
-    (void)name; (void)resources; (void)visible; (void)logging;
-    if (type != fmi2CoSimulation || !guid || strcmp(guid, GUID) != 0) return NULL;
-    Drive *m = calloc(1, sizeof(Drive));
-    if (!m) return NULL;
-    m->cb = cb;
+static int set_label(Drive *m, const char *s) {
+    size_t n = strlen(s) + 1;
+    char *copy = malloc(n);
+    if (!copy) return 0;
+    memcpy(copy, s, n);
+    free(m->label);
+    m->label = copy;
+    return 1;
+}
+
+/* The values fmi2Instantiate (and fmi2Reset) start from. */
+static void start_values(Drive *m) {
+    memset(&m->v, 0, sizeof m->v);
 #ifndef ZERO_START
     m->v.real[VR_GAIN] = 1.0;
 #endif
 #ifdef WRONG_OTHER_STARTS
     m->order = 4;
     m->enabled = 0;
-    strcpy(m->label, "other");
+    set_label(m, "other");
 #else
     m->order = 3;
     m->enabled = 1;
-    strcpy(m->label, "drive & co");
+    set_label(m, "drive & co");
 #endif
+    m->label_set = NULL;
     m->state = INSTANTIATED;
+}
+
+#ifdef LEFTOVER_THREAD
+static volatile long ticks;
+static void *ticker(void *arg) {
+    (void)arg;
+    for (;;) {
+        usleep(1000);
+        ticks++;
+    }
+    return NULL;
+}
+#endif
+
+EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
+                                     const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
+    (void)name; (void)resources; (void)visible; (void)logging;
+    if (type != fmi2CoSimulation || !guid || strcmp(guid, GUID) != 0) return NULL;
+#ifdef NAIVE_RESOURCE_PATH
+    char path[4096];
+    if (!resources || strncmp(resources, "file://", 7) != 0) return NULL;
+    snprintf(path, sizeof path, "%sdrive.txt", resources + 7);
+    FILE *f = fopen(path, "r");
+    if (!f) return NULL;
+    fclose(f);
+#endif
+    Drive *m = calloc(1, sizeof(Drive));
+    if (!m) return NULL;
+    m->cb = cb;
+    start_values(m);
+    if (!m->label) {
+        free(m);
+        return NULL;
+    }
+#ifdef LEFTOVER_THREAD
+    pthread_t worker;
+    if (pthread_create(&worker, NULL, ticker, NULL) == 0) pthread_detach(worker);
+#endif
     return m;
 }
 
-EXPORT void fmi2FreeInstance(fmi2Component c) { free(c); }
+EXPORT void fmi2FreeInstance(fmi2Component c) {
+    if (!c) return;
+    free(((Drive *)c)->label);
+    free(c);
+}
 
 EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDef, fmi2Real tol, fmi2Real start, fmi2Boolean stopDef, fmi2Real stop) {
     Drive *m = c;
@@ -112,7 +188,17 @@ EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
 }
 
 EXPORT fmi2Status fmi2Terminate(fmi2Component c) { ((Drive *)c)->state = TERMINATED; return fmi2OK; }
-EXPORT fmi2Status fmi2Reset(fmi2Component c) { (void)c; return fmi2Error; }
+EXPORT fmi2Status fmi2Reset(fmi2Component c) {
+    Drive *m = c;
+#ifdef RESET_KEEPS_STATE
+    Values kept = m->v;
+    start_values(m);
+    m->v = kept;
+#else
+    start_values(m);
+#endif
+    return fmi2OK;
+}
 
 EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real value[]) {
     Drive *m = c;
@@ -146,7 +232,7 @@ EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], 
     Drive *m = c;
     for (size_t i = 0; i < n; i++) {
         if (vr[i] != 0) return refuse(m, "fmi2GetString: unknown value reference");
-        value[i] = m->label;
+        value[i] = m->label_set ? m->label_set : m->label;
     }
     return fmi2OK;
 }
@@ -172,8 +258,18 @@ EXPORT fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[],
 }
 
 EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String value[]) {
-    (void)vr; (void)value;
-    return n == 0 ? fmi2OK : refuse(c, "fmi2SetString: not settable here");
+    Drive *m = c;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] != 0) return refuse(m, "fmi2SetString: unknown value reference");
+        if (m->state != INSTANTIATED && m->state != INIT_MODE) return refuse(m, "fmi2SetString: label is fixed");
+        if (!value[i]) return refuse(m, "fmi2SetString: NULL string");
+#ifdef STRING_BY_POINTER
+        m->label_set = value[i];
+#else
+        if (!set_label(m, value[i])) return refuse(m, "fmi2SetString: out of memory");
+#endif
+    }
+    return fmi2OK;
 }
 
 EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
@@ -245,6 +341,12 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
     if (t - m->v.time > 1e-9 * (1 + (t < 0 ? -t : t)) || m->v.time - t > 1e-9 * (1 + (t < 0 ? -t : t))) return refuse(m, "fmi2DoStep: wrong communication point");
 #if defined(LATE_OUTPUT)
     if (t + h > 5.0) m->v.real[VR_X] += m->v.real[VR_GAIN] * m->v.real[VR_U] * h;
+#elif defined(SHARED_SCRATCH)
+    static double scratch;
+    scratch = m->v.real[VR_X];
+    usleep(100);
+    scratch += m->v.real[VR_GAIN] * m->v.real[VR_U] * h;
+    m->v.real[VR_X] = scratch;
 #elif !defined(CONSTANT_OUTPUT)
     m->v.real[VR_X] += m->v.real[VR_GAIN] * m->v.real[VR_U] * h;
 #endif

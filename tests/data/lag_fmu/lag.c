@@ -67,7 +67,23 @@ static fmi2Status refuse(Lag *m, const char *msg) {
 
 EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
 EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
-EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cat[]) { (void)c; (void)on; (void)n; (void)cat; return fmi2OK; }
+/* The one category it logs under; any other is an illegal argument. */
+EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cat[]) {
+    (void)on;
+    for (size_t i = 0; i < n; i++)
+        if (!cat || !cat[i] || strcmp(cat[i], "logStatusError") != 0) return refuse(c, "fmi2SetDebugLogging: unknown log category");
+    return fmi2OK;
+}
+
+/* The values fmi2Instantiate (and fmi2Reset) start from. */
+static void start_values(Lag *m) {
+    memset(&m->v, 0, sizeof m->v);
+    m->v.real[VR_K] = 2.0;
+    m->v.real[VR_TAU] = 0.1;
+    m->v.real[VR_Y0] = 0.5;
+    m->v.real[VR_U] = 1.0;
+    m->state = INSTANTIATED;
+}
 
 EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
                                      const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
@@ -77,11 +93,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
     if (!m) return NULL;
     m->cb = cb;
     strncpy(m->name, name ? name : "lag", sizeof m->name - 1);
-    m->v.real[VR_K] = 2.0;
-    m->v.real[VR_TAU] = 0.1;
-    m->v.real[VR_Y0] = 0.5;
-    m->v.real[VR_U] = 1.0;
-    m->state = INSTANTIATED;
+    start_values(m);
     return m;
 }
 
@@ -112,7 +124,7 @@ EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
 }
 
 EXPORT fmi2Status fmi2Terminate(fmi2Component c) { ((Lag *)c)->state = TERMINATED; return fmi2OK; }
-EXPORT fmi2Status fmi2Reset(fmi2Component c) { (void)c; return fmi2Error; }
+EXPORT fmi2Status fmi2Reset(fmi2Component c) { start_values(c); return fmi2OK; }
 
 EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real value[]) {
     Lag *m = c;
