@@ -101,12 +101,13 @@ pub struct Options {
 pub const USAGE: &str = "  rotorfmu verify <model.fmu> [--ref DIR] [--junit FILE] [--json FILE] [--timeout SECONDS]
            [--stop-time T] [--step-size H] [--max-glibc 2.17] [--keep]
       Regression test of any FMI 2.0 Co-Simulation FMU (docs/VERIFY.md): the archive and
-      modelDescription.xml against the FMI 2.0 rules, the 34 fmi2 symbols and GLIBC versions of
-      binaries/linux64, then through the C ABI (each probe in a child process, killed after
-      SECONDS, default 120): the standard call sequence to the DefaultExperiment stop time,
-      misuse probes, FMU state round trips, 20 instances. --ref DIR: compare with cross-check
-      reference data (<Model>_ref.csv, _ref.opt, _in.csv) by fmpy's band rule. Prints a summary,
-      writes JUnit XML / JSON reports, exits 1 on any finding.";
+      modelDescription.xml against the FMI 2.0 schema and rules, the 34 fmi2 symbols and GLIBC
+      versions of binaries/linux64, then through the C ABI (each probe in a child process, killed
+      after SECONDS, default 120): the standard call sequence to the DefaultExperiment stop time,
+      start values, misuse probes, FMU state round trips, 20 instances, two threads, reload,
+      reset, resource URIs, strings. --ref DIR: compare with cross-check reference data
+      (<Model>_ref.csv, _ref.opt, _in.csv) by fmpy's band rule. Prints a summary, writes JUnit
+      XML / JSON reports, exits 1 on any finding, 2 on a usage error.";
 
 pub fn parse_options(args: &[String]) -> Result<Options, String> {
     let mut o = Options { fmu: PathBuf::new(), reference: None, junit: None, json: None, timeout: Duration::from_secs(120), stop_time: None, step_size: None, max_glibc: None, keep: false };

@@ -1088,8 +1088,8 @@ fn strings(ctx: &Ctx, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(
     compare("in Initialization Mode")?;
     ctx.exit_init(&inst)?;
     compare("after fmi2ExitInitializationMode")?;
-    drop(compare);
     inst.terminate()?;
+    // The buffers lived until the last read: a kept pointer read '#', not freed memory.
     drop(buffers);
     info["strings"] = json!(declared.len());
     info["set"] = json!(settable.len());
