@@ -68,7 +68,7 @@ pub const RULES: &[(&str, &str)] = &[
     ("run.outputs-finite", "every Real/Integer/Boolean output is finite after every step"),
     ("run.repeat-instantiate", "20 instances in turn: instantiate, initialise, step, terminate, free"),
     ("run.two-instances", "unless canBeInstantiatedOnlyOncePerProcess: two instances alive at once, stepped in turn, give identical outputs (FMI 2.0, 2.1.5)"),
-    ("run.threads", "unless canBeInstantiatedOnlyOncePerProcess: two instances in two threads at once, inputs driven at two phases, each gives its outputs alone (FMI 2.0, 2.1.5)"),
+    ("run.threads", "unless canBeInstantiatedOnlyOncePerProcess: two instances in two threads at once, inputs driven at two phases, each gives its outputs alone (FMI 2.0, 2.1.5: instances are independent)"),
     ("run.reload", "the binary loaded, run, freed (dlclose) and loaded again in one process: the same outputs, no crash from what the first load left"),
     ("run.reset", "a run, fmi2Terminate, fmi2Reset, the same run: identical outputs (FMI 2.0, 2.1.6)"),
     ("run.resource-uri", "fmuResourceLocation in a folder with spaces (%20), as file:///path and file:/path: instantiate accepts both, the outputs are unchanged (FMI 2.0, 2.1.5)"),
