@@ -125,7 +125,15 @@ fn drive_fmu(dir: &Path, defines: &[&str]) -> PathBuf {
     let o = Command::new("cc").args(["-shared", "-fPIC", "-O1"]).args(defines).arg("-o").arg(&so).arg(data.join("drive.c")).output().expect("cc not found");
     assert!(o.status.success(), "cc failed: {}", String::from_utf8_lossy(&o.stderr));
     let fmu = dir.join("drive.fmu");
-    write_entries(&fmu, &[("modelDescription.xml".into(), std::fs::read(data.join("modelDescription.xml")).unwrap()), ("binaries/linux64/drive.so".into(), std::fs::read(&so).unwrap())]);
+    write_entries(
+        &fmu,
+        &[
+            ("modelDescription.xml".into(), std::fs::read(data.join("modelDescription.xml")).unwrap()),
+            ("binaries/linux64/drive.so".into(), std::fs::read(&so).unwrap()),
+            // What -DNAIVE_RESOURCE_PATH opens.
+            ("resources/drive.txt".into(), b"resource of the drive FMU\n".to_vec()),
+        ],
+    );
     fmu
 }
 
@@ -154,6 +162,47 @@ fn start_values_are_read_back_and_a_wrong_one_is_named_with_both_values() {
     assert_fails_with(&o, &text, "run.start-values", &["variable 'enabled'", "declared start=\"true\" (true (1)), the FMU returns false (0)"]);
     assert_fails_with(&o, &text, "run.start-values", &["variable 'label'", "the FMU returns \"other\""]);
     assert!(!text.contains("FAIL run.start-values: variable 'gain'"), "{text}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_state_probes_drive_the_inputs_and_constant_outputs_are_inconclusive() {
+    let dir = scratch("vacuous");
+    // The input u (start 0, min -1, max 1) is driven, so the integrator moves and a
+    // fmi2SetFMUstate that restores nothing is caught (with u held at 0 both runs stay at 0).
+    let fmu = drive_fmu(&dir, &["-DIGNORE_SET_STATE"]);
+    let (o, text) = verify(&[&fmu]);
+    assert_fails_with(&o, &text, "state.get-set", &["output 'x'", "after restoring the state of t = "]);
+    assert_fails_with(&o, &text, "state.serialize", &["output 'x'", "after restoring the state of t = "]);
+    // Outputs that never change whatever the input: the round trips prove nothing.
+    let fmu = drive_fmu(&dir, &["-DCONSTANT_OUTPUT"]);
+    let (o, text) = verify(&[&fmu]);
+    for rule in ["state.get-set", "state.serialize"] {
+        assert_fails_with(&o, &text, rule, &["outputs from t = 0.5", "over 50 steps", "inconclusive: none of the 1 outputs changed over the compared steps, with 1 inputs driven"]);
+    }
+    assert!(text.contains("PASS run.sequence\n"), "{text}");
+    // Still constant over a longer experiment: the window runs on to the stop time (1000 steps,
+    // saved at step 100) before it gives up.
+    let (o, text) = verify(&[&fmu, Path::new("--stop-time"), Path::new("10")]);
+    assert_fails_with(&o, &text, "state.get-set", &["outputs from t = 1", "over 900 steps", "inconclusive: none of the 1 outputs changed"]);
+    // An FMU that acts only after t = 5 (as disk_recovery acts at the end of its first 0.25 s
+    // window): the compared window runs on until x moves, so the broken fmi2SetFMUstate is
+    // caught (the re-run starts from the x the first run reached after t = 5) instead of the
+    // probe being inconclusive, and the good one passes.
+    let fmu = drive_fmu(&dir, &["-DLATE_OUTPUT", "-DIGNORE_SET_STATE"]);
+    let (o, text) = verify(&[&fmu, Path::new("--stop-time"), Path::new("10")]);
+    assert_fails_with(&o, &text, "state.get-set", &["output 'x' at t = 1.01", "after restoring the state of t = 1.0", "instead of 0.0"]);
+    assert!(!text.contains("inconclusive"), "{text}");
+    let fmu = drive_fmu(&dir, &["-DLATE_OUTPUT"]);
+    let json = dir.join("late.json");
+    let (o, text) = verify(&[&fmu, Path::new("--stop-time"), Path::new("10"), Path::new("--json"), &json]);
+    assert!(o.status.success(), "{text}");
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    // Saved at t = 1 (step 100), x first moves in step 500 (ending at t = 5.01), then 100 more.
+    assert_eq!(report["info"]["probe.fmu-state"]["steps_compared"], 500, "{report}");
+    // With the default stop time 1 it never moves: inconclusive, not a pass.
+    let (o, text) = verify(&[&fmu]);
+    assert_fails_with(&o, &text, "state.get-set", &["inconclusive: none of the 1 outputs changed"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -427,4 +476,71 @@ fn usage_errors_exit_with_2() {
     let (o, text) = verify(&[Path::new("x.fmu"), Path::new("--colour")]);
     assert_eq!(o.status.code(), Some(2), "{text}");
     assert!(text.contains("unknown option '--colour'"), "{text}");
+}
+
+/// The rows of a table of tests/data/schema_corpus (written by its make_corpus.py).
+fn schema_corpus(table: &str) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(workspace().join("tests/data/schema_corpus").join(table)).unwrap();
+    text.lines().filter(|l| !l.starts_with('#')).map(|l| l.split('\t').map(String::from).collect()).collect()
+}
+
+#[test]
+fn every_malformed_description_of_the_schema_corpus_is_named_and_the_valid_ones_pass() {
+    let dir = scratch("schema");
+    let corpus = workspace().join("tests/data/schema_corpus");
+    let so = std::fs::read(drive_fmu(&dir, &[]).with_file_name("drive.so")).unwrap();
+    let package = |xml: &str| {
+        let fmu = dir.join(xml.replace(".xml", ".fmu"));
+        write_entries(&fmu, &[("modelDescription.xml".into(), std::fs::read(corpus.join(xml)).unwrap()), ("binaries/linux64/drive.so".into(), so.clone())]);
+        fmu
+    };
+    let malformed = schema_corpus("cases.tsv");
+    assert!(malformed.len() >= 40, "{} cases", malformed.len());
+    for row in &malformed {
+        let (o, text) = verify(&[&package(&row[0])]);
+        // (what is broken, then the fragment of the finding)
+        assert_fails_with(&o, &text, "xml.schema", &[&row[2]]);
+        assert!(o.status.code() == Some(1), "{}: {text}", row[1]);
+    }
+    for row in &schema_corpus("valid.tsv") {
+        let (o, text) = verify(&[&package(&row[0])]);
+        assert!(o.status.success() && text.contains("PASS xml.schema\n"), "{}: {text}", row[1]);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn what_breaks_in_other_masters_is_caught_and_the_good_fmus_pass() {
+    let dir = scratch("masters");
+    // The good drive FMU passes the six rules (its String parameter is set and read back, its
+    // one log category accepted), and so does the lag FMU (no String variables: skipped).
+    let fmu = drive_fmu(&dir, &[]);
+    let json = dir.join("good.json");
+    let (o, text) = verify(&[&fmu, Path::new("--json"), &json]);
+    assert!(o.status.success(), "{text}");
+    for rule in ["run.threads", "run.reload", "run.reset", "run.resource-uri", "run.strings", "misuse.unknown-log-category"] {
+        assert!(text.contains(&format!("PASS {rule}\n")), "{rule}: {text}");
+    }
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(report["info"]["probe.reload"]["unloaded"], true, "a C binary is unmapped by dlclose: {report}");
+    assert_eq!(report["info"]["probe.strings"]["set"], 1, "{report}");
+    let (o, text) = verify(&[&lag_fmu(&dir, &[])]);
+    assert!(o.status.success() && text.contains("PASS run.reset\n") && text.contains("SKIP run.strings (no String variables are declared)"), "{text}");
+    // Each broken variant: the rule and what it names.
+    let cases: &[(&[&str], &str, &[&str])] = &[
+        (&["-DRESET_KEEPS_STATE"], "run.reset", &["output 'x' at t = 0 (after initialisation)", "after fmi2Terminate and fmi2Reset the same run gives"]),
+        (&["-DACCEPT_ANY_CATEGORY"], "misuse.unknown-log-category", &["fmi2SetDebugLogging(fmi2True, [\"verify-no-such-category-7f3a\"]) returned fmi2OK", "LogCategories declares [\"logStatusError\"]"]),
+        (&["-DSTRING_BY_POINTER"], "run.strings", &["variable 'label' (valueReference 0, String)", "in Initialization Mode: set to \"verify: label = ", "the FMU must copy the string"]),
+        (&["-DNAIVE_RESOURCE_PATH"], "run.resource-uri", &["returned NULL for fmuResourceLocation \"file:///", "resource%20location%20with%20spaces/resources/\""]),
+        (&["-DNAIVE_RESOURCE_PATH"], "run.resource-uri", &["returned NULL for fmuResourceLocation \"file:/tmp/"]),
+        (&["-DSHARED_SCRATCH"], "run.threads", &["output 'x' at t = ", "stepped in its own thread while the other stepped in another, gives", "one instance alone gives"]),
+        (&["-DLEFTOVER_THREAD", "-pthread"], "run.reload", &["crashed: killed by signal 11 (SIGSEGV) during the binary unloaded (dlclose), waiting 25 ms"]),
+    ];
+    for (defines, rule, needles) in cases {
+        let (o, text) = verify(&[&drive_fmu(&dir, defines)]);
+        assert_fails_with(&o, &text, rule, needles);
+        // The breakage is that rule's alone: the standard run still passes.
+        assert!(text.contains("PASS run.sequence\n"), "{defines:?}: {text}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -11,6 +11,7 @@ mod probe;
 mod reference;
 mod report;
 mod rules;
+mod schema;
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -41,8 +42,9 @@ pub const RULES: &[(&str, &str)] = &[
     ("archive.binary", "binaries/linux64/<modelIdentifier>.so is present (FMI 2.0, 2.3)"),
     ("xml.well-formed", "modelDescription.xml is well-formed XML with root <fmiModelDescription>"),
     ("xml.fmi-version", "fmiVersion=\"2.0\" (FMI 2.0, 2.2.1)"),
+    ("xml.schema", "modelDescription.xml is valid by the FMI 2.0 XSD: elements, their order and number, attributes and their types (FMI 2.0, 2.2, fmi2ModelDescription.xsd)"),
     ("xml.required-attributes", "modelName, guid; name, valueReference and one type element per ScalarVariable (FMI 2.0, 2.2.1, 2.2.7)"),
-    ("xml.co-simulation", "a <CoSimulation> element with a C-identifier modelIdentifier, boolean flags (FMI 2.0, 4.3.1)"),
+    ("xml.co-simulation", "a <CoSimulation> element with a C-identifier modelIdentifier (FMI 2.0, 4.3.1)"),
     ("xml.unique-names", "variable names are unique (FMI 2.0, 2.2.7)"),
     ("xml.structured-names", "names follow the grammar of variableNamingConvention (FMI 2.0, 2.2.9)"),
     ("xml.causality-variability", "legal causality/variability combination; only Real may be continuous (FMI 2.0, 2.2.7)"),
@@ -67,10 +69,16 @@ pub const RULES: &[(&str, &str)] = &[
     ("run.outputs-finite", "every Real/Integer/Boolean output is finite after every step"),
     ("run.repeat-instantiate", "20 instances in turn: instantiate, initialise, step, terminate, free"),
     ("run.two-instances", "unless canBeInstantiatedOnlyOncePerProcess: two instances alive at once, stepped in turn, give identical outputs (FMI 2.0, 2.1.5)"),
+    ("run.threads", "unless canBeInstantiatedOnlyOncePerProcess: two instances in two threads at once, inputs driven at two phases, each gives its outputs alone (FMI 2.0, 2.1.5: instances are independent)"),
+    ("run.reload", "the binary loaded, run, freed (dlclose) and loaded again in one process: the same outputs, no crash from what the first load left"),
+    ("run.reset", "a run, fmi2Terminate, fmi2Reset, the same run: identical outputs (FMI 2.0, 2.1.6)"),
+    ("run.resource-uri", "fmuResourceLocation in a folder with spaces (%20), as file:///path and file:/path: instantiate accepts both, the outputs are unchanged (FMI 2.0, 2.1.5)"),
+    ("run.strings", "fmi2GetString gives a UTF-8 string for every String variable; a String parameter or input set before initialisation reads back, also after the master reused its buffer (FMI 2.0, 2.1.7)"),
     ("misuse.step-before-init", "fmi2DoStep before initialisation is rejected with fmi2Error, no crash (FMI 2.0, 4.2.4)"),
     ("misuse.wrong-guid", "fmi2Instantiate with a wrong GUID returns NULL (FMI 2.0, 2.1.5)"),
     ("misuse.non-positive-step", "fmi2DoStep with h = 0 and h < 0 is rejected with fmi2Error (FMI 2.0, 4.2.2)"),
     ("misuse.invalid-value-reference", "fmi2GetReal / fmi2SetReal with an undeclared value reference are rejected with fmi2Error"),
+    ("misuse.unknown-log-category", "fmi2SetDebugLogging accepts the declared LogCategories and refuses an unknown category with fmi2Error (FMI 2.0, 2.1.5)"),
     ("state.get-set", "with canGetAndSetFMUstate: restoring a state and stepping again gives identical outputs (FMI 2.0, 2.1.8)"),
     ("state.serialize", "with canSerializeFMUstate: the same through serialize / deserialize; a truncated blob is refused (FMI 2.0, 2.1.8)"),
     ("reference.files", "--ref: <Model>_ref.csv, _ref.opt (and _in.csv) are readable (FMI cross-check layout)"),
@@ -94,12 +102,13 @@ pub struct Options {
 pub const USAGE: &str = "  rotorfmu verify <model.fmu> [--ref DIR] [--junit FILE] [--json FILE] [--timeout SECONDS]
            [--stop-time T] [--step-size H] [--max-glibc 2.17] [--keep]
       Regression test of any FMI 2.0 Co-Simulation FMU (docs/VERIFY.md): the archive and
-      modelDescription.xml against the FMI 2.0 rules, the 34 fmi2 symbols and GLIBC versions of
-      binaries/linux64, then through the C ABI (each probe in a child process, killed after
-      SECONDS, default 120): the standard call sequence to the DefaultExperiment stop time,
-      misuse probes, FMU state round trips, 20 instances. --ref DIR: compare with cross-check
-      reference data (<Model>_ref.csv, _ref.opt, _in.csv) by fmpy's band rule. Prints a summary,
-      writes JUnit XML / JSON reports, exits 1 on any finding.";
+      modelDescription.xml against the FMI 2.0 schema and rules, the 34 fmi2 symbols and GLIBC
+      versions of binaries/linux64, then through the C ABI (each probe in a child process, killed
+      after SECONDS, default 120): the standard call sequence to the DefaultExperiment stop time,
+      start values, misuse probes, FMU state round trips, 20 instances, two threads, reload,
+      reset, resource URIs, strings. --ref DIR: compare with cross-check reference data
+      (<Model>_ref.csv, _ref.opt, _in.csv) by fmpy's band rule. Prints a summary, writes JUnit
+      XML / JSON reports, exits 1 on any finding, 2 on a usage error.";
 
 pub fn parse_options(args: &[String]) -> Result<Options, String> {
     let mut o = Options { fmu: PathBuf::new(), reference: None, junit: None, json: None, timeout: Duration::from_secs(120), stop_time: None, step_size: None, max_glibc: None, keep: false };
@@ -282,6 +291,7 @@ fn static_and_dynamic(o: &Options, dir: &Path, out: &mut Outcome) -> Result<(), 
     if broken_xml {
         return Err("modelDescription.xml is not well-formed".into());
     }
+    out.findings.extend(schema::check(&xml));
     out.findings.extend(rules::check(&md));
     out.ran.extend(["xml.".to_string(), "structure.".to_string()]);
     out.info.insert("model_name".into(), json!(md.attribute("modelName")));

@@ -38,6 +38,10 @@ pub struct Variable {
     pub initial: Option<String>,
     pub var_type: Option<VarType>,
     pub start: Option<String>,
+    /// `min`, `max`, `nominal` of the type element, as written.
+    pub min: Option<String>,
+    pub max: Option<String>,
+    pub nominal: Option<String>,
     pub unit: Option<String>,
     pub display_unit: Option<String>,
     pub declared_type: Option<String>,
@@ -101,7 +105,7 @@ pub struct CoSimulation {
 
 impl CoSimulation {
     pub fn flag(&self, name: &str) -> bool {
-        self.attributes.iter().any(|(k, v)| k == name && (v == "true" || v == "1"))
+        self.attributes.iter().any(|(k, v)| k == name && matches!(v.trim(), "true" | "1"))
     }
 }
 
@@ -125,6 +129,8 @@ pub struct ModelDescription {
     pub derivatives: Vec<Unknown>,
     pub initial_unknowns: Vec<Unknown>,
     pub has_model_structure: bool,
+    /// The `name`s of `LogCategories/Category`.
+    pub log_categories: Vec<String>,
 }
 
 impl ModelDescription {
@@ -276,6 +282,9 @@ pub fn parse(text: &str) -> (ModelDescription, Vec<Finding>) {
                         _ => VarType::Enumeration,
                     });
                     v.start = get(&attrs, "start");
+                    v.min = get(&attrs, "min");
+                    v.max = get(&attrs, "max");
+                    v.nominal = get(&attrs, "nominal");
                     v.unit = get(&attrs, "unit");
                     v.display_unit = get(&attrs, "displayUnit");
                     v.declared_type = get(&attrs, "declaredType");
@@ -283,6 +292,7 @@ pub fn parse(text: &str) -> (ModelDescription, Vec<Finding>) {
                 }
             }
             ("fmiModelDescription", "ModelStructure") => md.has_model_structure = true,
+            ("LogCategories", "Category") => md.log_categories.push(get(&attrs, "name").unwrap_or_default()),
             (list @ ("Outputs" | "Derivatives" | "InitialUnknowns"), "Unknown") => {
                 let unknown = Unknown {
                     index: get(&attrs, "index").unwrap_or_default(),
