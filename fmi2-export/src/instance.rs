@@ -97,8 +97,9 @@ pub struct Logger {
     instance_name: CString,
     logging_on: bool,
     enabled: [bool; LOG_CATEGORIES.len()],
-    /// The last error message, for a model that runs other models' instances in process (the
-    /// system FMU), which has no C logger to give them but must say why a part failed.
+    /// The last error, fatal or discard message, for a model that runs other models' instances
+    /// in process (the system FMU), which has no C logger to give them but must say why a part
+    /// failed.
     last_error: std::cell::RefCell<Option<String>>,
 }
 
@@ -143,14 +144,14 @@ impl Logger {
         self.function.is_some() && self.enabled[CATEGORY_CALLS]
     }
 
-    /// The last error or fatal message logged, taken out.
+    /// The last error, fatal or discard message logged, taken out.
     pub fn take_last_error(&self) -> Option<String> {
         self.last_error.borrow_mut().take()
     }
 
     pub fn log(&self, status: Status, message: &str) {
         let category = Self::category_of(status);
-        if matches!(status, Status::Error | Status::Fatal) {
+        if matches!(status, Status::Error | Status::Fatal | Status::Discard) {
             *self.last_error.borrow_mut() = Some(message.to_string());
         }
         let Some(function) = self.function else { return };

@@ -752,6 +752,12 @@ enum Shape {
 
 impl InputSignal {
     fn of(md: &ModelDescription) -> InputSignal {
+        Self::scaled(md, 1.0)
+    }
+
+    /// As `of`, with the amplitude of inputs that declare no range (no scale of their own)
+    /// times `scale`.
+    fn scaled(md: &ModelDescription, scale: f64) -> InputSignal {
         let num = |s: &Option<String>| s.as_deref().and_then(|x| x.trim().parse::<f64>().ok()).filter(|x| x.is_finite());
         let mut inputs = Vec::new();
         for v in md.variables.iter().filter(|v| v.causality == "input") {
@@ -765,7 +771,7 @@ impl InputSignal {
                         (Some(a), Some(b)) if b > a => Shape::Sine { centre: 0.5 * (a + b), amplitude: 0.45 * (b - a), phase, lo, hi },
                         _ => {
                             let s = start.unwrap_or(0.0);
-                            let amplitude = if s != 0.0 { 0.1 * s.abs() } else { 1e-3 * num(&v.nominal).map(f64::abs).filter(|&n| n > 0.0).unwrap_or(1.0) };
+                            let amplitude = scale * if s != 0.0 { 0.1 * s.abs() } else { 1e-3 * num(&v.nominal).map(f64::abs).filter(|&n| n > 0.0).unwrap_or(1.0) };
                             Shape::Sine { centre: s, amplitude, phase, lo, hi }
                         }
                     }
@@ -1135,12 +1141,34 @@ const LONGEST_STATE_WINDOW: usize = 1 << 16;
 
 /// Get (or serialize) the state halfway, step on, restore, step again: the two continuations
 /// must be identical bit for bit (FMI 2.0, 2.1.8: the state is the complete FMU state).
+///
+/// Inputs without a declared range have no scale, and the default amplitude can take a physical
+/// system out of its domain (1 mm of housing motion at the signal's 270 Hz drives the rig in
+/// closed loop, rig_pd_system.fmu, past its magnetic bearings' gap, which the bearing refuses
+/// with fmi2Error, as it should). So when a step or a set fails while driving, the probe runs
+/// once more with those inputs at a thousandth of the amplitude, and reports the first failure
+/// in its information (`backed_off`), not as a finding; the round trip itself is checked as
+/// strictly.
 fn state_round_trip(ctx: &Ctx, serialize: bool, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(), Finding> {
     let flag = if serialize { "canSerializeFMUstate" } else { "canGetAndSetFMUstate" };
     if !ctx.md.co_simulation.as_ref().is_some_and(|c| c.flag(flag)) {
         info["skipped"] = json!(format!("{flag} is not declared"));
         return Ok(());
     }
+    let mut attempt = Vec::new();
+    match state_round_trip_driven(ctx, serialize, &InputSignal::of(&ctx.md), &mut attempt, info) {
+        Err(failure) => {
+            info["backed_off"] = json!(format!("with the default amplitude: {}", failure.message));
+            state_round_trip_driven(ctx, serialize, &InputSignal::scaled(&ctx.md, 1e-3), findings, info)
+        }
+        Ok(()) => {
+            findings.extend(attempt);
+            Ok(())
+        }
+    }
+}
+
+fn state_round_trip_driven(ctx: &Ctx, serialize: bool, signal: &InputSignal, findings: &mut Vec<Finding>, info: &mut Value) -> Result<(), Finding> {
     let get_state = ctx.need(ctx.api.fmi2GetFMUstate, "fmi2GetFMUstate")?;
     let set_state = ctx.need(ctx.api.fmi2SetFMUstate, "fmi2SetFMUstate")?;
     let free_state = ctx.need(ctx.api.fmi2FreeFMUstate, "fmi2FreeFMUstate")?;
@@ -1148,7 +1176,6 @@ fn state_round_trip(ctx: &Ctx, serialize: bool, findings: &mut Vec<Finding>, inf
     let total = steps_of(p).min(200);
     let half = (total / 2).max(1);
     let inst = ctx.stepping()?;
-    let signal = InputSignal::of(&ctx.md);
     let drive = |k: usize| signal.apply(&inst, k).map_err(|m| ctx.finding("inputs", m));
     let mut time = p.start;
     for k in 0..half {
