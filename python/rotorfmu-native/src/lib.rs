@@ -20,6 +20,12 @@ struct System {
     step_ns: i64,
 }
 
+/// The recorded variables by type: (type, their columns, their value references).
+struct Record {
+    len: usize,
+    groups: Vec<(Kind, Vec<usize>, Vec<u32>)>,
+}
+
 #[pyclass(unsendable, module = "rotorfmu._native")]
 struct State {
     snapshot: Snapshot,
@@ -69,20 +75,36 @@ impl System {
         self.check(status, &format!("setting {name} = {x}"))
     }
 
-    fn record_row(&mut self, vrs: &[(u32, Kind)], out: &mut Vec<f64>) -> PyResult<()> {
+    /// Appends time and the recorded values: one get per type, as a master reads a row.
+    fn record_row(&mut self, record: &Record, out: &mut Vec<f64>) -> PyResult<()> {
         out.push(self.now_ns as f64 / 1e9);
-        for &(vr, kind) in vrs {
-            let mut value = Value::Real(0.0);
-            let status = self.instance.get("get", kind, &[vr], &mut |_, v| value = v);
+        let row = out.len();
+        out.resize(row + record.len, 0.0);
+        for (kind, positions, vrs) in &record.groups {
+            let status = self.instance.get("get", *kind, vrs, &mut |i, v| out[row + positions[i]] = as_f64(v));
             self.check(status, "reading the recorded variables")?;
-            out.push(as_f64(value));
         }
         Ok(())
     }
 
+    fn record(&self, names: &[String]) -> PyResult<Record> {
+        let mut groups: Vec<(Kind, Vec<usize>, Vec<u32>)> = Vec::new();
+        for (position, name) in names.iter().enumerate() {
+            let (vr, kind) = self.vr(name)?;
+            match groups.iter_mut().find(|g| g.0 == kind) {
+                Some(g) => {
+                    g.1.push(position);
+                    g.2.push(vr);
+                }
+                None => groups.push((kind, vec![position], vec![vr])),
+            }
+        }
+        Ok(Record { len: names.len(), groups })
+    }
+
     /// `steps` steps from now with `changes` (step index relative to now, variable, value) set
     /// before their step, recording `record` after each; rows of time and the record.
-    fn stepping(&mut self, steps: u64, changes: &[(u64, String, f64)], vrs: &[(u32, Kind)], out: &mut Vec<f64>) -> PyResult<()> {
+    fn stepping(&mut self, steps: u64, changes: &[(u64, String, f64)], record: &Record, out: &mut Vec<f64>) -> PyResult<()> {
         let mut next = 0;
         for k in 0..steps {
             while next < changes.len() && changes[next].0 <= k {
@@ -94,7 +116,7 @@ impl System {
             let status = self.instance.do_step(t, t_next - t);
             self.check(status, &format!("step at t = {t}"))?;
             self.now_ns += self.step_ns;
-            self.record_row(vrs, out)?;
+            self.record_row(record, out)?;
         }
         Ok(())
     }
@@ -145,7 +167,7 @@ impl System {
         changes: Vec<(u64, String, f64)>,
         record: Vec<String>,
     ) -> PyResult<Bound<'py, PyBytes>> {
-        let vrs: Vec<(u32, Kind)> = record.iter().map(|n| self.vr(n)).collect::<PyResult<_>>()?;
+        let record = self.record(&record)?;
         for (name, _) in &start_values {
             let (vr, _) = self.vr(name)?;
             let v = self.instance.definition.table.get(vr).expect("listed");
@@ -165,11 +187,11 @@ impl System {
         self.check(status, "initialization")?;
         let status = self.instance.exit_initialization_mode();
         self.check(status, "initialization")?;
-        let mut out = Vec::with_capacity((steps as usize + 1) * (vrs.len() + 1));
-        self.record_row(&vrs, &mut out)?;
+        let mut out = Vec::with_capacity((steps as usize + 1) * (record.len + 1));
+        self.record_row(&record, &mut out)?;
         let mut changes = changes;
         changes.sort_by_key(|c| c.0);
-        self.stepping(steps, &changes, &vrs, &mut out)?;
+        self.stepping(steps, &changes, &record, &mut out)?;
         let bytes: Vec<u8> = out.iter().flat_map(|x| x.to_le_bytes()).collect();
         Ok(PyBytes::new(py, &bytes))
     }
@@ -177,11 +199,11 @@ impl System {
     /// Goes on from the current state (after `run` or `set_state`) for `steps` steps; rows after
     /// each step.
     fn resume<'py>(&mut self, py: Python<'py>, steps: u64, changes: Vec<(u64, String, f64)>, record: Vec<String>) -> PyResult<Bound<'py, PyBytes>> {
-        let vrs: Vec<(u32, Kind)> = record.iter().map(|n| self.vr(n)).collect::<PyResult<_>>()?;
-        let mut out = Vec::with_capacity(steps as usize * (vrs.len() + 1));
+        let record = self.record(&record)?;
+        let mut out = Vec::with_capacity(steps as usize * (record.len + 1));
         let mut changes = changes;
         changes.sort_by_key(|c| c.0);
-        self.stepping(steps, &changes, &vrs, &mut out)?;
+        self.stepping(steps, &changes, &record, &mut out)?;
         let bytes: Vec<u8> = out.iter().flat_map(|x| x.to_le_bytes()).collect();
         Ok(PyBytes::new(py, &bytes))
     }
