@@ -8,7 +8,7 @@ practice 1.7e-5) checking against stale numbers.
 How close to the optimum SLICOT's answer can be asked for on another machine: near the optimum
 SB10AD's feasibility test is decided by rounding (the Riccati solutions grow without bound as
 gamma falls to the optimum), and rounding differs between CPUs and BLAS builds. Measured by
-repeating scripts/hinf_reference.py's bisection and hinfsyn on each plant with its matrices
+repeating rotorfmu_scenarios.hinf_reference's bisection and hinfsyn on each plant with its matrices
 multiplied entrywise by 1 + 1e-16 x (standard normal), i.e. rounding-sized changes of the data
 (20 draws): SB10AD's feasibility threshold moves by up to 6.4e-7 relative (mimo_rigid_rotor;
 mimo_distillation 6.4e-8, the others below 1e-8) and is not even monotone inside that band, and
@@ -18,7 +18,6 @@ which held on the machine that wrote them but not on another (an AMD EPYC machin
 are at +-1e-5, fifteen times the largest band measured and still a hundred times tighter than
 the Rust comparison's 1e-3."""
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -33,10 +32,10 @@ MACHINE_BAND = 1e-5
 
 
 def reference_module():
-    spec = importlib.util.spec_from_file_location("hinf_reference", ROOT / "scripts" / "hinf_reference.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    """rotorfmu_scenarios.hinf_reference, imported when a test needs it (it imports slycot)."""
+    from rotorfmu_scenarios import hinf_reference
+
+    return hinf_reference
 
 
 @pytest.mark.parametrize("path", FIXTURES, ids=[p.stem for p in FIXTURES])

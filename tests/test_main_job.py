@@ -8,7 +8,7 @@ same communication points (docs/SYSTEMS.md; tests/test_simulate.py), so the FMUs
 doubles and compute the same numbers on any machine: the main job's results are compared with
 libcosim's to rounding only (1e-12 of each signal's peak; observed: identical).
 
-Reference for the SSP run: the same four FMUs wired by hand in libcosim (scripts/simulate_rig.py's
+Reference for the SSP run: the same four FMUs wired by hand in libcosim (rotorfmu_scenarios.simulate_rig's
 wire_rig_by_hand), driven by the same code. Both step the same FMUs with the same step and pass
 outputs to inputs between steps, so they agree to rounding (tests/test_ssp.py: identical); the
 bound 1e-9 of each signal's peak catches any wiring, start-value or step difference.
@@ -22,9 +22,8 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "scripts"))
 
-import rig_scenarios  # noqa: E402
+from rotorfmu_scenarios import rig_scenarios
 
 DURATION, MASS_LOSS_TIME, OMEGA = 0.3, 0.1, 125.0
 RELATIVE_BOUND = 1e-9  # to rounding: see the module doc
@@ -107,7 +106,7 @@ def test_the_orbit_grows_after_the_mass_loss(pd_run):
 
 
 def test_the_ssp_run_equals_the_hand_wired_loop(pd_run):
-    import simulate_rig
+    from rotorfmu_scenarios import simulate_rig
 
     execution, index, refs = simulate_rig.wire_rig_by_hand("rig_pd")
     hand_wired = rig_scenarios.OpenedSystem(execution, index, refs, simulate_rig.STEP_NS * 1e-9, "pd", "hand-wired")
@@ -155,7 +154,7 @@ def test_a_run_that_leaves_the_air_gap_is_reported_unstable_not_raised():
     # 10 times the thesis's mass loss throws the non-driven end (0.36 mm for 200 g cm) past the
     # 1.2 mm air gap in the contact-free rig (the hand-wired rig_rotor.fmu: the rig SSPs' rotor has
     # the node-15 auxiliary bearing, which catches it: next test).
-    import simulate_rig
+    from rotorfmu_scenarios import simulate_rig
 
     execution, index, refs = simulate_rig.wire_rig_by_hand("rig_pd")
     contact_free = rig_scenarios.OpenedSystem(execution, index, refs, simulate_rig.STEP_NS * 1e-9, "pd", "hand-wired")

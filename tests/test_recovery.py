@@ -5,15 +5,13 @@ recovery controller FMU (configs/disk-recovery-controller*.toml), wired by hand 
 the one with a deliberate phase error beyond the guaranteed-recovery margin (5.7), which must
 report "failed" while the rotor is still in contact."""
 import math
-import sys
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
 
-import scenario_recovery as sr  # noqa: E402
+from rotorfmu_scenarios import scenario_recovery as sr
 
 CLEARANCE = 0.8e-3
 

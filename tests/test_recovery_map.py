@@ -14,9 +14,8 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
-import recovery_map  # noqa: E402
-import sweep  # noqa: E402
+from rotorfmu_scenarios import recovery_map
+from rotorfmu_scenarios import sweep
 
 pytestmark = pytest.mark.skipif(not (ROOT / "target" / "fmu" / "rig_contact_rotor.fmu").exists(),
                                 reason="run scripts/build-fmus first")
@@ -93,7 +92,7 @@ def test_small_force_gives_the_linear_response_of_the_receptances(station, recep
 
 PLUGIN = """
 import math
-import recovery_map
+from rotorfmu_scenarios import recovery_map
 
 SHORT = SHORT_SCHEDULE
 
@@ -127,17 +126,14 @@ def small_grid(tmp_path_factory):
     run one by one in this process."""
     tmp = tmp_path_factory.mktemp("recovery_map")
     (tmp / "recovery_map_points.py").write_text(PLUGIN)
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp), str(ROOT / "scripts")]))
+    env = dict(os.environ, PYTHONPATH=str(tmp))  # the workers import the plug-in by name
     proc = subprocess.run(
         [sys.executable, str(ROOT / "scripts" / "sweep.py"), "--point-function", "recovery_map:recovery_point",
          "--points-function", "recovery_map_points:points", "--duration", str(SHORT_DURATION), "--workers", "2",
          "--retries", "0", "--out", str(tmp), "--no-progress"],
         capture_output=True, text=True, env=env, timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    sys.path.insert(0, str(tmp))
-    import recovery_map_points
-
-    points = recovery_map_points.points(None)
+    points = sweep.load_callable(f"{tmp / 'recovery_map_points.py'}:points")(None)
     local_rows = sweep.run_points_in_process(recovery_map.recovery_point, points, SHORT_DURATION)
     return recovery_map.prediction()["nde"], read_rows(tmp / "sweep.csv"), local_rows
 

@@ -10,7 +10,6 @@ station-frame force F_r e^{j phi} through the actuator's axes and k_i.
 
 import cmath
 import math
-import sys
 import tomllib
 from pathlib import Path
 
@@ -19,8 +18,7 @@ import pytest
 from fmpy.util import read_csv
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
-import make_reference as mr  # noqa: E402
+from rotorfmu_scenarios import make_reference as mr
 
 # name: (controller description, design speed [rad/s], recovery sensor, output prefix)
 CASES = {

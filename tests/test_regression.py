@@ -117,7 +117,7 @@ def test_rerun_equals_the_reference_to_rounding(name):
 
 
 # The LPV controller's reference (rig_lpv) moves its scheduling input Omega across the whole
-# range (scripts/make_reference.py, lpv_controller_inputs). The reference must depend on that
+# range (rotorfmu_scenarios.make_reference.lpv_controller_inputs). The reference must depend on that
 # schedule, not only on the sensor inputs: rerun with Omega held at either vertex, the currents
 # are far from the reference (measured: up to 33 % of a signal's range held at 0 rad/s, 16 % at
 # 628 rad/s), and held at 0 the band rule itself refuses it.

@@ -12,19 +12,17 @@ peak (observed 2 %); afterwards the loop must stay bounded and die out.
 """
 
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "scripts"))
 
 
 def test_rig_pd_closed_loop_in_libcosim_matches_the_pd_equivalent_rotor(tmp_path):
     from fmpy import simulate_fmu
 
-    import simulate_rig
+    from rotorfmu_scenarios import simulate_rig
 
     pulse, length, duration = 20.0, 0.015, 0.4
     times, rows, _ = simulate_rig.simulate(duration, pulse=pulse, pulse_length=length)

@@ -20,13 +20,12 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "scripts"))
 
-import rig_scenarios  # noqa: E402
-import scenario_disk_bistability as bistability  # noqa: E402
-import scenario_impulse as impulse  # noqa: E402
-import scenario_lti_lpv as lti_lpv  # noqa: E402
-import scenario_runup as runup  # noqa: E402
+from rotorfmu_scenarios import rig_scenarios
+from rotorfmu_scenarios import scenario_disk_bistability as bistability
+from rotorfmu_scenarios import scenario_impulse as impulse
+from rotorfmu_scenarios import scenario_lti_lpv as lti_lpv
+from rotorfmu_scenarios import scenario_runup as runup
 
 SSP = rig_scenarios.SSP_DIR
 
@@ -39,7 +38,7 @@ def pd_impulse():
     # (scenario_impulse.py runs 0.5 s). The linear loop has no auxiliary bearing, and the 400 N
     # pulse swings node 15 to 870 um, past its 0.825 mm clearance: so the comparison is with the
     # contact-free rig (rig_rotor.fmu, wired by hand as rig_pd.ssp wires rig_contact_rotor.fmu).
-    import simulate_rig
+    from rotorfmu_scenarios import simulate_rig
 
     execution, index, refs = simulate_rig.wire_rig_by_hand("rig_pd")
     contact_free = rig_scenarios.OpenedSystem(execution, index, refs, simulate_rig.STEP_NS * 1e-9, "pd", "rig_pd (contact-free)")

@@ -10,15 +10,13 @@ peak, i.e. rounding only.
 """
 
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "scripts"))
-import rig_scenarios  # noqa: E402
+from rotorfmu_scenarios import rig_scenarios
 
 SSP = ROOT / "target" / "ssp"
 ROTORFMU = ROOT / "target" / "release" / "rotorfmu"

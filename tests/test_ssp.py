@@ -1,5 +1,5 @@
 """The rig's SSP archives (target/ssp/*.ssp, `rotorfmu system configs/systems/*.toml`, written by
-scripts/build-fmus) in both masters, against scripts/simulate_rig.py's hand-wired libcosim run of
+scripts/build-fmus) in both masters, against rotorfmu_scenarios.simulate_rig's hand-wired libcosim run of
 the same four FMUs.
 
 Both masters step the same FMUs with the same 0.1 ms communication step and pass outputs to inputs
@@ -20,7 +20,6 @@ hand-wired reference's rig_rotor.fmu (none): equal as long as nothing touches th
 bearing, which each comparison checks (the 100 N pulse peaks at 0.68 mm at nde).
 """
 
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -28,8 +27,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 SSP = ROOT / "target" / "ssp"
-sys.path.insert(0, str(ROOT / "scripts"))
-import rig_scenarios  # noqa: E402
+from rotorfmu_scenarios import rig_scenarios
 
 DURATION = 0.1
 STEPS = 1000  # of 0.1 ms, the SSD's step size
@@ -52,7 +50,7 @@ def test_libcosim_runs_the_rig_pd_ssp_as_the_hand_wired_loop():
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
 
-    import simulate_rig
+    from rotorfmu_scenarios import simulate_rig
 
     execution, index, refs = open_in_libcosim("rig_pd")
     assert sorted(index) == ["amb_de", "amb_nde", "pd", "rotor"]
@@ -93,7 +91,7 @@ def test_fmpy_reads_and_runs_the_rig_pd_ssp_as_the_hand_wired_loop():
     from fmpy.ssp.simulation import simulate_ssp
     from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 
-    import simulate_rig
+    from rotorfmu_scenarios import simulate_rig
 
     ssp = str(SSP / "rig_pd.ssp")
     ssd = read_ssd(ssp)  # validates SystemStructure.ssd against the SSP 1.0 schema

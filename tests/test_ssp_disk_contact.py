@@ -11,15 +11,13 @@ unbalance force (648 N) exceeds the contact-free limit (535 N, docs/CONTACT_MODE
 """
 
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "scripts"))
-import rig_scenarios  # noqa: E402
+from rotorfmu_scenarios import rig_scenarios
 SSP = ROOT / "target" / "ssp" / "disk_contact.ssp"
 FMU = ROOT / "target" / "fmu"
 STOP = 0.2

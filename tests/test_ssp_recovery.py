@@ -13,15 +13,13 @@ the same to rounding. fmpy's simulate_ssp, which takes no time-varying inputs, r
 
 import math
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "scripts"))
-import rig_scenarios  # noqa: E402
+from rotorfmu_scenarios import rig_scenarios
 SSP = ROOT / "target" / "ssp" / "rig_recovery.ssp"
 RUNNER = ROOT / "target" / "release" / "rotorfmu"
 STEP = 1e-4

@@ -19,8 +19,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "scripts"))
-import sweep  # noqa: E402
+from rotorfmu_scenarios import sweep
 
 pytest.importorskip("distributed", reason="dask[distributed] is in requirements-test.txt: run scripts/setup-venv")
 
@@ -31,7 +30,7 @@ TRANSIENT_FAILURE = 7  # index of the point that fails once (the retry must run 
 
 PLUGIN = '''
 import math
-import sweep
+from rotorfmu_scenarios import sweep
 
 def points(args):
     """The Monte-Carlo points plus one the rotor FMU refuses: a NaN eccentricity (fmi2Error)."""
@@ -57,7 +56,7 @@ def cluster_run(tmp_path_factory):
     (tmp / "sweep_plugin.py").write_text(PLUGIN)
     marker = tmp / "failed-once"
     env = dict(os.environ, ROTORFMU_SWEEP_FAIL_ONCE=f"{marker}:{TRANSIENT_FAILURE}",
-               PYTHONPATH=os.pathsep.join([str(tmp), str(ROOT / "scripts")]))
+               PYTHONPATH=str(tmp))  # the workers import the plug-in by name
     proc = subprocess.run(
         [sys.executable, str(ROOT / "scripts" / "sweep.py"), "--points", str(POINTS), "--duration", str(DURATION),
          "--seed", str(SEED), "--workers", "2", "--retries", "2", "--points-function", "sweep_plugin:points",

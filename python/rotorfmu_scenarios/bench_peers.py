@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Time response against a peer: the thesis rig rotor under the same unbalance forcing in ROSS
 (ross-rotordynamics 3.1.0, `Rotor.run_time_response`, in .venv-ross) and in our rotor FMU
 (stepped through its C ABI from Python), timed in one run, reported as a ratio.
@@ -27,12 +26,13 @@ import ctypes
 import json
 import math
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from rotorfmu_scenarios import ROOT
+from rotorfmu_scenarios.long_run import Raw
+
 ROSS_PYTHON = ROOT / ".venv-ross" / "bin" / "python"
 ROTORFMU = ROOT / "target" / "release" / "rotorfmu"
 ROTOR_SO = ROOT / "target" / "x86_64-unknown-linux-gnu" / "release" / "libfmu_rotor.so"
@@ -42,9 +42,12 @@ DISK, DISK_NODE, NDE_NODE = "disk4", 14, 15
 
 ROSS_SNIPPET = r'''
 import json, math, sys, time, os
-sys.path.insert(0, os.path.join(sys.argv[1], "scripts"))
+import importlib.util
 import numpy as np
-import ross_eigen
+# scripts/ross_eigen.py, by its path: this interpreter (.venv-ross) has ROSS, not this package.
+spec = importlib.util.spec_from_file_location("ross_eigen", os.path.join(sys.argv[1], "scripts", "ross_eigen.py"))
+ross_eigen = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(ross_eigen)
 cfg_path, omega, steps, h, eps, mass, disk_node, nde_node, repeat = sys.argv[2:11]
 omega, steps, h, eps, mass, repeat = float(omega), int(steps), float(h), float(eps), float(mass), int(repeat)
 disk_node, nde_node = int(disk_node), int(nde_node)
@@ -100,9 +103,6 @@ def disk_mass():
 
 
 def ours(fmu, omega, steps, repeat):
-    sys.path.insert(0, str(ROOT / "scripts"))
-    from long_run import Raw
-
     best, radii = math.inf, []
     for _ in range(repeat):
         raw = Raw(fmu, {"Omega": omega, f"{DISK}.eps": EPS})
@@ -194,6 +194,3 @@ def main(argv=None):
           f"ROSS mean {ross['radius_mean'] * 1e6:.4f} um max {ross['radius_max'] * 1e6:.4f} um "
           f"(relative difference of the means {abs(ours_mean - ross['radius_mean']) / ross['radius_mean']:.2e})")
 
-
-if __name__ == "__main__":
-    main()

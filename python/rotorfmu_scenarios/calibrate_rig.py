@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Calibrate the node positions and disk nodes of the thesis rig model (configs/rig-pd.toml and configs/rig.toml).
 
 The thesis (2.1, Tables 2.1/2.2, Fig. 2.11) gives the rotor's masses and inertias and four of the
@@ -49,7 +48,8 @@ from multiprocessing import Pool
 import numpy as np
 from scipy.optimize import least_squares, minimize
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+from rotorfmu_scenarios import ROOT
+
 CLI_LIVE = os.path.join(ROOT, "target", "release", "rotorfmu")
 CLI = CLI_LIVE
 SCRATCH = "/tmp/rig"
@@ -459,6 +459,3 @@ def _init_worker(cli, reading, tol, freq_def):
     global CLI, READING, TOL_FREQ, FREQ_DEF
     CLI, READING, TOL_FREQ, FREQ_DEF = cli, reading, tol, freq_def
 
-
-if __name__ == "__main__":
-    main()

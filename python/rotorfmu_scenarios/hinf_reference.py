@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """H-infinity reference fixtures from python-control / slycot (SLICOT SB10AD).
 
 Builds the augmented plants the Rust tests check against (rotorsim/tests/data/hinf/*.json),
@@ -19,15 +18,15 @@ import math
 import sys
 import time
 import warnings
-from pathlib import Path
 
 import control as ct
 import numpy as np
 from slycot import sb10ad
 
+from rotorfmu_scenarios import ROOT
+
 warnings.filterwarnings("ignore", category=FutureWarning)  # augw's internal connect()
 
-ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "rotorsim" / "tests" / "data" / "hinf"
 
 
@@ -259,8 +258,9 @@ def bench():
         print(f"python_sb10ad_{name}_seconds={t_s:.6e}")
 
 
-if __name__ == "__main__":
-    if "--bench" in sys.argv:
+def main(argv=None):
+    """Writes the fixtures, or with --bench times hinfsyn on them."""
+    if "--bench" in (sys.argv[1:] if argv is None else argv):
         bench()
     else:
         write_fixtures()

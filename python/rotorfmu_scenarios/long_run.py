@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Very long runs through the C ABI: a rotor FMU and the rig PD controller FMU stepped --steps
 times each (default 1e7, 1221 s of simulated time at h = 1/8192 s), and the shipped rig in
 closed loop under the Rust runner, checking that nothing drifts and that the process does not
@@ -50,7 +49,8 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from rotorfmu_scenarios import ROOT
+
 FMUS = ROOT / "target" / "fmu"
 H = 1.0 / 8192.0
 OMEGA = 300.0
@@ -321,6 +321,3 @@ def main(argv=None):
         Path(args.json).write_text(json.dumps(results, indent=1))
     return 0 if all(r["ok"] for r in results) else 1
 
-
-if __name__ == "__main__":
-    raise SystemExit(main())

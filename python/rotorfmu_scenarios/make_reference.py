@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Writes FMI cross-check reference data for the default FMUs with fmpy, for `rotorfmu verify --ref`
 and tests/test_regression.py: per FMU <Model>_in.csv (inputs), <Model>_ref.opt (StartTime, StopTime,
 StepSize, RelTol) and <Model>_ref.csv (fmpy's simulate_fmu result with those inputs).
@@ -27,7 +26,8 @@ import numpy as np
 from fmpy import read_model_description, simulate_fmu
 from fmpy.util import write_csv
 
-ROOT = Path(__file__).resolve().parent.parent
+from rotorfmu_scenarios import ROOT
+
 REL_TOL = 1e-6
 CONTROLLER_STEP = 1.0 / 8192.0   # the controllers' sample rate: one sample per communication step
 ROTOR_STEP = 1.0 / 2048.0        # coarser than the 8192 Hz default: the rotor step is exact for held inputs
@@ -330,6 +330,3 @@ def main():
     for name in (sorted(SCENARIOS) if args.all else [args.name]):
         write_reference(name, args.fmu_dir / f"{name}.fmu", args.out_dir / name)
 
-
-if __name__ == "__main__":
-    main()

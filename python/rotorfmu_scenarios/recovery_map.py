@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Recovery map of thesis Figure 5.11 (thesis 5.3.3): which synchronous force F_r, by amplitude
 and phase, brings the PD-controlled flexible rig out of a stable contact mode at the non-driven-end
 auxiliary bearing (node 15) at Omega = 151 rad/s, with F_r applied (a) at the contact node 15
@@ -57,14 +56,12 @@ import cmath
 import math
 import os
 import subprocess
-import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import sweep  # noqa: E402  (the engine: FMU instances per worker, Dask run, CSV)
+from rotorfmu_scenarios import ROOT
+from rotorfmu_scenarios import sweep  # the engine: FMU instances per worker, Dask run, CSV
 
-ROOT = Path(__file__).resolve().parent.parent
 STEP = sweep.STEP
 OMEGA = 151.0
 EPS_DISK4 = 0.4e-3
@@ -414,11 +411,9 @@ def main(argv=None):
     points = grid(*args.grid, stations=args.stations, omega=omega)
     out = Path(args.out or ROOT / "target" / ("recovery_map" if omega == OMEGA else f"recovery_map_{omega:g}"))
     out.mkdir(parents=True, exist_ok=True)
-    os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(Path(__file__).resolve().parent), os.environ.get("PYTHONPATH")]))
     client, cluster = sweep.make_client(args.scheduler, args.workers)
     if cluster is None:
-        client.upload_file(str(Path(sweep.__file__)))
-        client.upload_file(__file__)
+        sweep.upload_package(client)
     try:
         start = time.perf_counter()
         rows = sweep.run_sweep(recovery_point, points, args.duration, client, args.retries, not args.no_progress)
@@ -445,10 +440,3 @@ def main(argv=None):
         print(f"{station}: {found}; predicted |F_r| = {p['amplitude']:.1f} N at {p['phase']:.2f} rad; thesis {THESIS_BY_SPEED[omega][station]['note']}")
     return 1 if failed else 0
 
-
-if __name__ == "__main__":
-    # Run as the module `recovery_map`, not `__main__`, so that the workers unpickle the point
-    # function by reference to an importable module (as sweep.py does).
-    import recovery_map
-
-    sys.exit(recovery_map.main())

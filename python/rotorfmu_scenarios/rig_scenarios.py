@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """The thesis rig's mass-loss experiment (thesis 3.4.2, SPEC 11) in libcosim, loaded from the rig's
 SSP archive (target/ssp/rig_*.ssp, `rotorfmu system`, scripts/build-fmus): the rotor spins at a
 held speed Omega, balanced, and at t_loss the non-driven-end disk (disk4, docs/RIG.md) loses
@@ -39,7 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
+from rotorfmu_scenarios import ROOT
+
 SSP_DIR = ROOT / "target" / "ssp"
 DEFAULT_SYSTEM = SSP_DIR / "rig_pd.ssp"
 DEFAULT_OUT = ROOT / "target" / "run-rig"
@@ -1000,6 +1000,3 @@ def mean_orbit_radius(p_z, p_y, samples=360):
     p_z, p_y = np.atleast_1d(p_z), np.atleast_1d(p_y)
     return np.hypot((p_z[:, None] * phase).real, (p_y[:, None] * phase).real).mean(axis=1)
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Bistability of the disk system with an auxiliary bearing (thesis 4.4, Figs. 4.11-4.13; SPEC
 9 and 11): the 50 kg disk on its linear bearing (K = 1 MN/m, D = 1400 N s/m) with the auxiliary
 bearing integrated in the rotor FMU (target/fmu/disk_contact_rotor.fmu, configs/disk-contact.toml:
@@ -26,14 +25,14 @@ the contact-free closed form and the clearance) and prints first and last contac
 import argparse
 import csv
 import math
-import sys
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent
+from rotorfmu_scenarios import ROOT
+
 FMU = ROOT / "target" / "fmu" / "disk_contact_rotor.fmu"
 DESCRIPTION = ROOT / "configs" / "disk-contact.toml"
 DEFAULT_OUT = ROOT / "target" / "scenario-disk-bistability"
@@ -208,6 +207,3 @@ def main(argv=None):
     print(f"in contact at {run.in_contact.mean():.1%} of the communication points; largest radial force {np.nanmax(run.contact_force):.0f} N")
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

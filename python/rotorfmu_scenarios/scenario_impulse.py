@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """The impulse experiment of thesis 3.4.1 (Figs. 3.13, 3.14; SPEC 11): a force of 400 N for
 0.015 s applied by the non-driven-end magnetic bearing (station amb_nde, node 12), PD against the
 hard and soft H-infinity controllers, and the hard gain-scheduled (LPV) H-infinity controller
@@ -29,14 +28,13 @@ loop's linear reference (scripts/rig_scenarios.py, pd_loop_response) next to the
 import argparse
 import csv
 import json
-import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-import rig_scenarios
+from rotorfmu_scenarios import rig_scenarios
 
 SYSTEMS = ["rig_pd", "rig_hinf_hard", "rig_hinf_soft", "rig_lpv"]  # at --spin-speed
 REST_SYSTEMS = ["rig_pd", "rig_hinf_hard_0", "rig_hinf_soft_0", "rig_lpv"]  # at rest: the 0 rad/s designs
@@ -244,6 +242,3 @@ def main(argv=None):
         print(summary(run))
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """LTI against gain-scheduled (LPV) H-infinity control at two speeds: thesis 3.6.3, Fig. 3.25
 (SPEC 11). The hard LTI design for 151 rad/s of the first reading of the weights, on the inner
 sensors (target/ssp/rig_hinf_hard_static.ssp), and the hard LPV
@@ -43,13 +42,12 @@ import argparse
 import csv
 import json
 import math
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-import rig_scenarios
+from rotorfmu_scenarios import rig_scenarios
 
 # label: system (target/ssp/<system>.ssp). The LTI design is the first reading's, on the inner
 # sensors (configs/rig-hinf-hard-static.toml), the one that fails at 314 rad/s as the thesis's
@@ -312,6 +310,3 @@ def main(argv=None):
         print(summary(run))
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """The mass-loss experiment of thesis 3.4.2 for the four rig controllers: PD, hard and soft
 H-infinity (LTI, designed for 151 rad/s) and the hard gain-scheduled (LPV) H-infinity
 (target/ssp/rig_pd.ssp, rig_hinf_hard.ssp, rig_hinf_soft.ssp, rig_lpv.ssp), each loaded from its SSP
@@ -20,10 +19,9 @@ the air gap, non-finite, an fmi error) is reported as "unstable", not raised.
 
 import argparse
 import csv
-import sys
 from pathlib import Path
 
-import rig_scenarios
+from rotorfmu_scenarios import rig_scenarios
 
 SYSTEMS = ["rig_pd", "rig_hinf_hard", "rig_hinf_soft", "rig_lpv"]
 REPORTED_STATIONS = ["s5", "s11", "nde"]
@@ -118,6 +116,3 @@ def main(argv=None):
             print(rig_scenarios.summary(run))
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

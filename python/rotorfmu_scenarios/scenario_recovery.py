@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Contact recovery scenarios of thesis chapter 5 (SPEC.md section 11), end to end in fmpy.
 
 The rotor FMU with its auxiliary bearing integrated (configs/disk-contact.toml,
@@ -23,13 +22,13 @@ import argparse
 import math
 import shutil
 import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+from rotorfmu_scenarios import ROOT
+
 STEP = 1.0 / 8192.0
 ROTORFMU = ROOT / "target" / "release" / "rotorfmu"
 
@@ -312,6 +311,3 @@ def main():
             print(name, summary(rec), "->", path)
     return 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """The run-up experiment of thesis 3.4.3 (Fig. 3.16; SPEC 11) with the PD controller: the rig
 (target/ssp/rig_pd.ssp in libcosim) with 200 g cm of unbalance on the non-driven-end disk
 (disk4.eps = 154 um from t = 0) runs up linearly from 2 to 30 Hz. The thesis calls its run-ups
@@ -40,13 +39,12 @@ rows up to that speed, and returns 1.
 import argparse
 import csv
 import math
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-import rig_scenarios
+from rotorfmu_scenarios import rig_scenarios
 
 # The names --system takes (target/ssp/<name>.ssp): PD, the LPV design, the eight-signal LTI
 # designs of 151 rad/s and the first reading's (inner sensors only; docs/CONTROL.md).
@@ -326,6 +324,3 @@ def main(argv=None):
         plot_systems(results, out / "runup.png")
     return 1 if failed else 0
 
-
-if __name__ == "__main__":
-    sys.exit(main())

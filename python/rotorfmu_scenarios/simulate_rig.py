@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """The thesis rig in closed loop, in libcosim: the rotor FMU (rig_rotor.fmu), two nonlinear
 bearing FMUs (amb.fmu, one per bearing) and the PD controller FMU (rig_pd.fmu), wired as on the
 rig: sensor displacements -> controller -> coil currents -> bearings -> forces on the rotor.
@@ -22,7 +21,8 @@ import csv
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from rotorfmu_scenarios import ROOT
+
 FMUS = ROOT / "target" / "fmu"
 STEP_NS = 100_000  # 10 kHz communication; the controller samples at its own 8192 Hz
 OUTPUTS = ["nde.rz", "nde.ry", "amb_de.rz", "amb_nde.rz", "s11.rz"]
@@ -121,6 +121,3 @@ def main():
     print(f"{args.duration} s simulated in {wall:.2f} s wall clock ({args.duration / wall:.1f}x real time, "
           f"recording every step); wrote {args.csv}")
 
-
-if __name__ == "__main__":
-    main()

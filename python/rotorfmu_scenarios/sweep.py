@@ -1,4 +1,3 @@
-#!/usr/bin/env python3
 """Parameter sweeps at scale: many closed-loop rig simulations spread over a Dask cluster.
 
 The default study is a Monte-Carlo unbalance study of the thesis rig: each point draws a speed
@@ -17,7 +16,7 @@ writes sweep.csv (one row per point: its index, parameters, results and status) 
 sweep.png into --out, with a progress bar on stderr. Without --scheduler a local cluster of
 --workers single-threaded worker processes is started; with it, the points go to that scheduler
 (start one with `dask scheduler` and `dask worker ADDRESS --nthreads 1` on each machine; this
-file is sent to the workers, and they need fmpy and the FMUs at --fmu-dir, e.g. on a shared
+package is sent to the workers, and they need fmpy and the FMUs at --fmu-dir, e.g. on a shared
 file system).
 
 A failing point does not stop the sweep: Dask retries it (--retries), and if it still fails its
@@ -27,8 +26,9 @@ creates MARKER_FILE; the retry finds it and runs normally); MARKER_FILE:INDEX:ex
 worker process instead (as a crash in an FMU would): the nanny restarts it and the scheduler
 reruns the point (and any other the worker held) on a live worker.
 
-The point function is a plug-in (--point-function): any importable `f(params, duration) -> dict
-of floats`, e.g. a recovery-map point (thesis Fig. 5.11) that drops the rotor on its auxiliary
+The point function is a plug-in (--point-function MODULE:FUNCTION, MODULE a module of this
+package by its short name, e.g. `sweep` or `recovery_map`, any importable module, or a .py file):
+any `f(params, duration) -> dict of floats`, e.g. a recovery-map point (thesis Fig. 5.11) that drops the rotor on its auxiliary
 bearings from given initial conditions and returns whether it relevitated. --points-function
 likewise replaces the generator of the parameter dicts (`g(args) -> list of dicts`).
 """
@@ -44,9 +44,11 @@ import shutil
 import sys
 import tempfile
 import time
+import zipfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from rotorfmu_scenarios import ROOT
+
 # Where the point function finds the FMUs; set on each worker from the client's --fmu-dir (the
 # module itself may run from a worker's scratch space, far from this repository).
 FMU_DIR = ROOT / "target" / "fmu"
@@ -238,7 +240,8 @@ def grid_points(args):
 
 
 def load_callable(spec):
-    """MODULE:FUNCTION, MODULE importable or a path to a .py file."""
+    """MODULE:FUNCTION, MODULE a module of this package by its short name (`sweep:unbalance_point`),
+    any importable module or a path to a .py file."""
     module_name, _, attr = spec.rpartition(":")
     if not module_name or not attr:
         raise ValueError(f"--point-function / --points-function {spec!r}: expected MODULE:FUNCTION")
@@ -247,11 +250,25 @@ def load_callable(spec):
         module = importlib.util.module_from_spec(spec_)
         spec_.loader.exec_module(module)
     else:
-        module = importlib.import_module(module_name)
+        in_package = f"{__package__}.{module_name}"
+        short_name = "." not in module_name and importlib.util.find_spec(in_package) is not None
+        module = importlib.import_module(in_package if short_name else module_name)
     try:
         return getattr(module, attr)
     except AttributeError:
         raise ValueError(f"{spec!r}: module {module_name!r} has no {attr!r}") from None
+
+
+def upload_package(client):
+    """Sends this package to the workers of a remote scheduler (they need not have it installed),
+    as a zip they put on their sys.path: the point functions are pickled by reference to it."""
+    package = Path(__file__).resolve().parent
+    with tempfile.TemporaryDirectory(prefix="sweep-upload-") as tmp:
+        archive = Path(tmp) / f"{package.name}.zip"
+        with zipfile.ZipFile(archive, "w") as zf:
+            for source in sorted(package.glob("*.py")):
+                zf.write(source, f"{package.name}/{source.name}")
+        client.upload_file(str(archive))
 
 
 def run_point(point_function, params, duration, fmu_dir):
@@ -373,7 +390,6 @@ def main(argv=None):
     if args.duration <= 0 or not math.isfinite(args.duration):
         ap.error(f"--duration {args.duration}: must be a positive number of seconds")
 
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
     point_function = load_callable(args.point_function)
     if args.points_function:
         points = load_callable(args.points_function)(args)
@@ -382,12 +398,10 @@ def main(argv=None):
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    # Local workers import this module (and a plug-in beside it) by name from scripts/; remote
-    # workers get this file sent along.
-    os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(Path(__file__).resolve().parent), os.environ.get("PYTHONPATH")]))
+    # Local workers import this package from .venv; remote workers get it sent along.
     client, cluster = make_client(args.scheduler, args.workers)
     if cluster is None:
-        client.upload_file(__file__)
+        upload_package(client)
     # A plug-in given as a file: sent to the workers too (they import it by its name).
     for spec in (args.point_function, args.points_function or ""):
         if spec.rpartition(":")[0].endswith(".py"):
@@ -411,11 +425,3 @@ def main(argv=None):
         print(f"  point {r['index']}: {r['status']}")
     return 1 if failed else 0
 
-
-if __name__ == "__main__":
-    # Run as the module `sweep`, not `__main__`: the workers then unpickle every function of it
-    # by reference to the same module, whose FMU_DIR run_point sets.
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    import sweep
-
-    sys.exit(sweep.main())
