@@ -7,6 +7,7 @@
 //!
 //! The model code never sees a raw pointer, and a panic never crosses the C boundary.
 
+pub mod catalogue;
 pub mod descfile;
 pub mod description;
 pub mod ffi;

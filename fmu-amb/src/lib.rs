@@ -294,19 +294,21 @@ mod tests {
     }
 }
 
-/// The reviewed golden modelDescription of the default FMU (`modelDescription/amb.xml`).
+/// The reviewed golden modelDescription of the default FMU (`modelDescription/amb.xml`, the
+/// crate's entry in the catalogue `configs/fmus.toml`).
 /// Any change to the interface shows up as a diff to review; after reviewing, regenerate with
 /// `scripts/update-golden`.
 #[cfg(test)]
 mod golden {
     use super::AmbFmu;
-    use fmi2_export::instance::{assert_golden_model_descriptions, define};
+    use fmi2_export::catalogue::assert_golden_files_of_crate;
+    use fmi2_export::instance::define;
     use std::path::Path;
 
     #[test]
     fn model_description_equals_the_golden_file() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        assert_golden_model_descriptions::<AmbFmu>(&root, &[("configs/thesis-amb.toml", "modelDescription/amb.xml")]);
+        assert_golden_files_of_crate::<AmbFmu>(&root, env!("CARGO_PKG_NAME"));
         let golden = std::fs::read_to_string(root.join("modelDescription/amb.xml")).unwrap();
         // The default binary with no resources has the same variables; only the digest of the
         // description (and so the GUID) differs.

@@ -280,28 +280,15 @@ fmi2_export::export_fmu!(crate::ControllerFmu);
 #[cfg(test)]
 mod golden {
     use super::ControllerFmu;
-    use fmi2_export::instance::assert_golden_model_descriptions;
+    use fmi2_export::catalogue::assert_golden_files_of_crate;
     use std::path::Path;
 
-    /// The reviewed golden modelDescription of the default controller FMUs; regenerate with
+    /// The reviewed golden modelDescription of the default controller FMUs (the crate's entries
+    /// with a golden file in the catalogue `configs/fmus.toml`); regenerate with
     /// `scripts/update-golden` after reviewing the diff.
     #[test]
     fn model_descriptions_equal_the_golden_files() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let pairs = [
-            ("configs/rig-pd-controller.toml", "modelDescription/rig_pd.xml"),
-            ("configs/rig-hinf-hard.toml", "modelDescription/rig_hinf_hard.xml"),
-            ("configs/rig-hinf-soft.toml", "modelDescription/rig_hinf_soft.xml"),
-            ("configs/rig-hinf-hard-0.toml", "modelDescription/rig_hinf_hard_0.xml"),
-            ("configs/rig-hinf-soft-0.toml", "modelDescription/rig_hinf_soft_0.xml"),
-            ("configs/rig-hinf-hard-static.toml", "modelDescription/rig_hinf_hard_static.xml"),
-            ("configs/rig-hinf-soft-static.toml", "modelDescription/rig_hinf_soft_static.xml"),
-            ("configs/rig-lpv8-hard.toml", "modelDescription/rig_lpv8_hard.xml"),
-            ("configs/rig-lpv8-soft.toml", "modelDescription/rig_lpv8_soft.xml"),
-            ("configs/rig-lpv-hard.toml", "modelDescription/rig_lpv.xml"),
-            ("configs/disk-recovery-controller.toml", "modelDescription/disk_recovery.xml"),
-            ("configs/rig-recovery-controller.toml", "modelDescription/rig_recovery.xml"),
-        ];
-        assert_golden_model_descriptions::<ControllerFmu>(&root, &pairs);
+        assert_golden_files_of_crate::<ControllerFmu>(&root, env!("CARGO_PKG_NAME"));
     }
 }

@@ -1,0 +1,66 @@
+"""The catalogue of the default FMUs and systems, configs/fmus.toml (the one list: scripts/build-fmus
+builds it, scripts/update-golden writes its golden files, the FMU crates' golden tests and
+tests/test_catalogue.py check against it).
+
+    .venv/bin/python -m rotorfmu_scenarios.catalogue fmus|golden|crates|systems
+
+prints one line per entry for the shell scripts: `name library description` of every FMU (fmus)
+or of those with a golden modelDescription/<name>.xml (golden), where library is the crate's
+`lib<library>.so`; the FMU crates (crates); the system names (systems).
+"""
+
+import sys
+import tomllib
+from dataclasses import dataclass
+
+from rotorfmu_scenarios import ROOT
+
+CATALOGUE = ROOT / "configs" / "fmus.toml"
+
+
+@dataclass(frozen=True)
+class Fmu:
+    name: str  # target/fmu/<name>.fmu
+    crate: str  # the Cargo package whose binary it packs
+    description: str  # its description file, relative to the checkout
+    golden: bool  # whether modelDescription/<name>.xml is its reviewed golden copy
+
+    @property
+    def library(self):
+        """The crate's library name: target/<triple>/release/lib<library>.so."""
+        return self.crate.replace("-", "_")
+
+
+def _read():
+    with open(CATALOGUE, "rb") as fh:
+        return tomllib.load(fh)
+
+
+def fmus():
+    """Every default FMU, in the catalogue's order."""
+    return [Fmu(**entry) for entry in _read()["fmu"]]
+
+
+def systems():
+    """The default systems: target/ssp/<name>.ssp from configs/systems/<name>.toml."""
+    return list(_read()["systems"])
+
+
+def main(argv=None):
+    what = (sys.argv[1:] if argv is None else argv) or ["fmus"]
+    if what == ["fmus"] or what == ["golden"]:
+        for fmu in fmus():
+            if what == ["fmus"] or fmu.golden:
+                print(fmu.name, fmu.library, fmu.description)
+    elif what == ["crates"]:
+        print("\n".join(dict.fromkeys(fmu.crate for fmu in fmus())))
+    elif what == ["systems"]:
+        print("\n".join(systems()))
+    else:
+        print(__doc__, file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
