@@ -1,7 +1,9 @@
 //! The catalogue of the project's default FMUs, `configs/fmus.toml`: name, crate and description
 //! file of each, and whether it has a reviewed golden `modelDescription/<name>.xml`.
 //! `scripts/build-fmus` builds what it lists, `scripts/update-golden` writes the golden files, and
-//! each FMU crate's golden test checks its own entries (`assert_golden_files_of_crate`).
+//! each FMU crate's golden test checks its own entries (`assert_golden_files_of_crate`;
+//! `tests/test_catalogue.py` checks the catalogue against the files). Behind the feature
+//! `catalogue`, which the FMU crates turn on for their tests only.
 
 use crate::instance::assert_golden_model_descriptions;
 use crate::Model;
@@ -57,31 +59,4 @@ pub fn assert_golden_files_of_crate<M: Model>(root: &Path, crate_name: &str) {
     assert!(!golden.is_empty(), "{CATALOGUE} lists no FMU of {crate_name} with a golden file");
     let pairs: Vec<(&str, &str)> = golden.iter().map(|(config, file)| (config.as_str(), file.as_str())).collect();
     assert_golden_model_descriptions::<M>(root, &pairs);
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_golden_file_belongs_to_a_catalogue_entry_and_back() {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let fmus = default_fmus(&root).unwrap();
-        let mut listed: Vec<String> = fmus.iter().filter(|f| f.golden).map(|f| f.golden_file()).collect();
-        listed.sort();
-        let mut present: Vec<String> = std::fs::read_dir(root.join("modelDescription"))
-            .unwrap()
-            .map(|entry| format!("modelDescription/{}", entry.unwrap().file_name().to_string_lossy()))
-            .collect();
-        present.sort();
-        assert_eq!(listed, present);
-        let mut names: Vec<&str> = fmus.iter().map(|f| f.name.as_str()).collect();
-        names.sort();
-        names.dedup();
-        assert_eq!(names.len(), fmus.len(), "an FMU name twice in {CATALOGUE}");
-        for fmu in &fmus {
-            assert!(root.join(&fmu.description).is_file(), "{}: no {}", fmu.name, fmu.description);
-            assert!(root.join(&fmu.crate_name).join("Cargo.toml").is_file(), "{}: no crate {}", fmu.name, fmu.crate_name);
-        }
-    }
 }

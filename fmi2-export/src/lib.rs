@@ -7,6 +7,7 @@
 //!
 //! The model code never sees a raw pointer, and a panic never crosses the C boundary.
 
+#[cfg(feature = "catalogue")]
 pub mod catalogue;
 pub mod descfile;
 pub mod description;
