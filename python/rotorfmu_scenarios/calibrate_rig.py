@@ -27,10 +27,10 @@ displacement) at f = Omega / 2 pi; `--check-convention` shows that this combinat
 forward whirl frequencies (H_zz - j H_yz at the backward ones). `--reading zz` fits H_zz instead.
 
 Reproducible: fixed seeds, deterministic optimisers, a snapshot of the CLI for the search.
-  /work/main/.venv/bin/python scripts/calibrate_rig.py            # full search (~20 min on 2 cores)
-  /work/main/.venv/bin/python scripts/calibrate_rig.py --quick    # 2 starts per assignment
-  /work/main/.venv/bin/python scripts/calibrate_rig.py --disks 2,6,9,14   # one assignment
-  /work/main/.venv/bin/python scripts/calibrate_rig.py --report   # evaluate configs/rig-pd.toml
+  .venv/bin/python scripts/calibrate_rig.py            # full search (~20 min on 2 cores)
+  .venv/bin/python scripts/calibrate_rig.py --quick    # 2 starts per assignment
+  .venv/bin/python scripts/calibrate_rig.py --disks 2,6,9,14   # one assignment
+  .venv/bin/python scripts/calibrate_rig.py --report   # evaluate configs/rig-pd.toml
 """
 
 import argparse

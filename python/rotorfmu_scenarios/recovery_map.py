@@ -6,7 +6,7 @@ auxiliary bearing (node 15) at Omega = 151 rad/s, with F_r applied (a) at the co
 One simulation per grid point (amplitude x phase x station), as in the thesis:
 
   t = 0            the rig (target/fmu/rig_contact_rotor.fmu, two amb.fmu, the PD controller
-                   rig_pd.fmu, wired as scripts/sweep.py's unbalance_point), eps = 0.4 mm on disk4
+                   rig_pd.fmu, wired as sweep.unbalance_point), eps = 0.4 mm on disk4
                    (phase 0), starts centred; the orbit is just inside the clearance
   t = 0.25 s       one period of base shake, 0.4 mm, 20 Hz along z (RIG_SCENARIOS["rig151"] of
                    scripts/scenario_recovery.py): contact at node 15, a periodic contact mode
@@ -68,7 +68,7 @@ EPS_DISK4 = 0.4e-3
 DISK4_MASS = 12.95  # configs/rig-contact.toml, disk4 [kg]
 SHAKE = (0.25, 0.4e-3, 20.0)  # t0 [s], amplitude [m], frequency [Hz]: RIG_SCENARIOS["rig151"]
 # The two speeds of thesis 5.3.3 (Figs. 5.11, 5.12): eps on disk4 [m] and the base shake that
-# starts the contact mode, as RIG_SCENARIOS of scripts/scenario_recovery.py (at 226 rad/s a
+# starts the contact mode, as scenario_recovery.RIG_SCENARIOS (at 226 rad/s a
 # 20 Hz shake bounces the rotor once and it comes off; 0.6 mm at 36 Hz leaves it in contact).
 SPEEDS = {
     151.0: {"eps": EPS_DISK4, "shake": SHAKE, "figure": "5.11"},

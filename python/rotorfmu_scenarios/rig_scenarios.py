@@ -3,7 +3,8 @@ SSP archive (target/ssp/rig_*.ssp, `rotorfmu system`, scripts/build-fmus): the r
 held speed Omega, balanced, and at t_loss the non-driven-end disk (disk4, docs/RIG.md) loses
 200 g cm, a step of its unbalance eccentricity eps = 2e-3 kg m / 12.95 kg = 154 um.
 
-The main job (`scripts/run-rig` runs this file after building the FMUs and SSPs):
+The main job (`scripts/run-rig` runs this module, through scripts/rig_scenarios.py, after building
+the FMUs and SSPs):
 
     .venv/bin/python scripts/rig_scenarios.py [--system target/ssp/rig_pd.ssp] [--omega 125]
         [--duration 2] [--mass-loss-time 0.5] [--out target/run-rig] [--runner rotorfmu|libcosim]
@@ -618,7 +619,7 @@ def compare_runs(run, reference, relative_bound=1e-12):
     return agree, (f"{'agrees' if agree else 'DIFFERS'} over {len(run.time)} steps: largest difference {worst:.3g} of the "
                    f"signal's peak ({name}){'' if worst else ', identical'}")
 
-# --- Shared by the mass-loss, impulse, run-up and LTI-LPV scenarios (run_mass_loss, scripts/scenario_impulse.py, scenario_runup.py, scenario_lti_lpv.py) ---
+# --- Shared by the mass-loss, impulse, run-up and LTI-LPV scenarios (run_mass_loss, scenario_impulse, scenario_runup, scenario_lti_lpv) ---
 
 def record_steps(opened, steps, before_step=None, label=None, observer=None, extra_rotor_outputs=()):
     """Steps an opened system `steps` times, recording COLUMNS after every step, then the rotor

@@ -22,7 +22,7 @@ Writes impulse.csv (one row per controller and speed: status, peak orbit radius 
 the magnet amb_nde and at the non-driven end nde, the settling time, the residual at the end,
 contact at the node-15 auxiliary bearing: steps, first time, peak force),
 impulse_rest.png and impulse_<speed>.png (rz over time at both stations), and prints the PD
-loop's linear reference (scripts/rig_scenarios.py, pd_loop_response) next to the run at rest.
+loop's linear reference (rig_scenarios.pd_loop_response) next to the run at rest.
 """
 
 import argparse

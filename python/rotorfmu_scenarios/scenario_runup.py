@@ -10,8 +10,8 @@ The speed is the rotor FMU's `Omega` input, set before every 0.1 ms step to the 
 the step's midpoint (libcosim's override manipulator); the unbalance force follows the rotor's
 own angle phi = integral of Omega.
 
-Independent check: the synchronous response of the linear PD loop (scripts/rig_scenarios.py,
-pd_loop_response: the free rotor's receptances from `rotorfmu frf`, closed by hand with the
+Independent check: the synchronous response of the linear PD loop (rig_scenarios.pd_loop_response:
+the free rotor's receptances from `rotorfmu frf`, closed by hand with the
 sampled PD law, the bearing's low-pass and the co-simulation holds) at each speed of a grid,
 m eps Omega^2 |H(Omega)|.
 
