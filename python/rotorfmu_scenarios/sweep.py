@@ -28,8 +28,9 @@ reruns the point (and any other the worker held) on a live worker.
 
 The point function is a plug-in (--point-function MODULE:FUNCTION, MODULE a module of this
 package by its short name, e.g. `sweep` or `recovery_map`, any importable module, or a .py file):
-any `f(params, duration) -> dict of floats`, e.g. a recovery-map point (thesis Fig. 5.11) that drops the rotor on its auxiliary
-bearings from given initial conditions and returns whether it relevitated. --points-function
+any `f(params, duration) -> dict of floats`, e.g. a recovery-map point (thesis Fig. 5.11) that
+drops the rotor on its auxiliary bearings from given initial conditions and returns whether it
+relevitated. --points-function
 likewise replaces the generator of the parameter dicts (`g(args) -> list of dicts`).
 """
 
