@@ -18,7 +18,8 @@ ROOT = Path(__file__).resolve().parent.parent
 CLI = ROOT / "target" / "release" / "rotorfmu"
 LAG = ROOT / "tests" / "data" / "lag_fmu" / "lag.c"
 MASTER = ROOT / "tests" / "data" / "win_master" / "win_master.c"
-HOST = ROOT / "target" / "release" / "libfmu_amb.so"
+# This machine's binary, as scripts/build-fmus builds it (glibc 2.17 target).
+HOST = ROOT / "target" / "x86_64-unknown-linux-gnu" / "release" / "libfmu_amb.so"
 DESCRIPTION = ROOT / "configs" / "thesis-amb.toml"
 LAG_GUID = "{8c4e810f-3df3-4a00-8276-176fa3c9f000}"
 WINE = shutil.which("wine64") or "/usr/lib/wine/wine64"
@@ -66,6 +67,7 @@ def test_a_bad_binary_is_refused_naming_platform_and_reason(what, tmp_path):
     elif what == "32-bit DLL":
         spec, reason = f"win64={mingw(tmp_path, 'lag32.dll', compiler='i686-w64-mingw32-gcc')}", "a PE file for I386, where win64 needs an x86-64 PE DLL"
     elif what == "ELF as win64":
+        assert HOST.is_file(), f"{HOST}: run scripts/build-fmus"
         spec, reason = f"win64={HOST}", "an ELF file for X86_64, where win64 needs an x86-64 PE DLL"
     elif what == "PE as darwin64":
         spec, reason = f"darwin64={mingw(tmp_path, 'lag.dll')}", "a PE file for X86_64, where darwin64 needs an x86-64 Mach-O dynamic library"

@@ -62,9 +62,15 @@ def outlier_fractions(result, reference, t_start, t_stop):
 
 
 def test_every_default_fmu_has_a_reference():
+    from rotorfmu_scenarios import catalogue
+
+    # The systems written as one FMU have none: tests/test_system_fmu.py requires them to equal
+    # the run of their SSP bit for bit instead.
+    systems = sorted(f.name for f in catalogue.system_fmus())
     fmus = sorted(f.stem for f in (ROOT / "target" / "fmu").glob("*.fmu"))
     assert fmus, "no FMUs in target/fmu: run scripts/build-fmus"
-    assert CASES == fmus
+    assert sorted(set(fmus) - set(systems)) == CASES
+    assert set(systems) <= set(fmus), "a system FMU of the catalogue was not built"
 
 
 @pytest.mark.parametrize("name", CASES)
