@@ -36,15 +36,13 @@ def best(function, repeat=3):
 
 def fmpy_point(force, duration):
     from fmpy.ssp.simulation import simulate_ssp
-    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+    from fmpy.ssp.ssd import Parameter
 
-    ssd = read_ssd(str(SSP))
-    parameters = [
-        Parameter(name=f"{c.name}.{p.name}", type=p.type, value=float(p.value))
-        for c in ssd.system.elements for b in c.parameterBindings for s in b.parameterValues for p in s.parameters
-    ]
-    parameters.append(Parameter(name="rotor.nde.Fz", type="Real", value=force))
-    return simulate_ssp(str(SSP), stop_time=duration - 0.5e-4, step_size=1e-4, parameter_set=ParameterSet(parameters=parameters))
+    from rotorfmu_scenarios.rig_scenarios import ssd_parameter_set
+
+    parameter_set = ssd_parameter_set(SSP)
+    parameter_set.parameters.append(Parameter(name="rotor.nde.Fz", type="Real", value=force))
+    return simulate_ssp(str(SSP), stop_time=duration - 0.5e-4, step_size=1e-4, parameter_set=parameter_set)
 
 
 def main():

@@ -127,21 +127,16 @@ def run_libcosim(ssp_path, outputs, values, read_back):
 
 def run_fmpy(ssp_path, step, starts, values):
     from fmpy.ssp.simulation import simulate_ssp
-    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+    from fmpy.ssp.ssd import Parameter
+
+    from rotorfmu_scenarios.rig_scenarios import ssd_parameter_set
 
     # fmpy's own reading of the SSD's bindings (it validates the SSD against the SSP 1.0 schema).
-    ssd = read_ssd(str(ssp_path))
-    parameters = [
-        Parameter(name=f"{component.name}.{p.name}", type=p.type, value=float(p.value))
-        for component in ssd.system.elements
-        for binding in component.parameterBindings
-        for parameter_values in binding.parameterValues
-        for p in parameter_values.parameters
-    ]
-    assert {tuple(p.name.split(".", 1)): p.value for p in parameters} == starts
-    parameters += [Parameter(name=f"{c}.{v}", type="Real", value=value) for (c, v), value in values.items()]
+    parameter_set = ssd_parameter_set(ssp_path)
+    assert {tuple(p.name.split(".", 1)): p.value for p in parameter_set.parameters} == starts
+    parameter_set.parameters += [Parameter(name=f"{c}.{v}", type="Real", value=value) for (c, v), value in values.items()]
     # Half a step short of the end, so that accumulated time cannot add a step.
-    result = simulate_ssp(str(ssp_path), stop_time=(STEPS - 0.5) * step, step_size=step, parameter_set=ParameterSet(parameters=parameters))
+    result = simulate_ssp(str(ssp_path), stop_time=(STEPS - 0.5) * step, step_size=step, parameter_set=parameter_set)
     assert len(result) == STEPS
     return result
 
